@@ -1,6 +1,6 @@
-add_library(servosim_vs
-  src/feature.cpp
-)
+# One concept per file: every src/*.cpp is part of the feature library.
+file(GLOB SERVOSIM_VS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(servosim_vs ${SERVOSIM_VS_SOURCES})
 add_library(servosim::vs ALIAS servosim_vs)
 target_include_directories(servosim_vs PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
