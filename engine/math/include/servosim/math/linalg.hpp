@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "servosim/math/types.hpp"
@@ -90,6 +91,62 @@ double condition_number(const Eigen::MatrixBase<Derived>& A) {
   if (sigma.size() == 0) return std::numeric_limits<double>::infinity();
   const double s_min = sigma(sigma.size() - 1);
   return s_min > 0.0 ? sigma(0) / s_min : std::numeric_limits<double>::infinity();
+}
+
+// Fast exact pseudo-inverse of a tall matrix (rows >= cols) of full column
+// rank, for the control loop (e.g. the 8x6 matrix of 4 points: ~10x faster
+// than the SVD; no allocation with fixed sizes).
+//
+// A = Q R by modified Gram-Schmidt, A+ = R^-1 Q^T. Its error is ~ eps kappa(A),
+// like the SVD's (the normal matrix (A^T A)^-1 A^T would give eps kappa^2).
+// It is trusted only when the factorization succeeds and the condition
+// estimate kappa_F = |A|_F |A+|_F (kappa_2 <= kappa_F <= cols * kappa_2) is at
+// most min(kMaxTallConditionEstimate, 1 / rel_tol): then sigma_min > rel_tol
+// sigma_max, the rank is cols and the result equals pseudo_inverse(A, rel_tol)
+// to ~1e-10 relative. Otherwise (ill-conditioned, rank-deficient, wide, or not
+// finite) it returns pseudo_inverse(A, rel_tol), the SVD one. `rank_out`, if
+// given, receives the rank (cols on the fast path, the SVD's rank otherwise).
+inline constexpr double kMaxTallConditionEstimate = 1e6;
+
+template <typename Derived>
+detail::TransposedPlainOf<Derived> pseudo_inverse_tall(const Eigen::MatrixBase<Derived>& A,
+                                                       double rel_tol = kDefaultRankTolerance,
+                                                       int* rank_out = nullptr) {
+  constexpr int kCols = Derived::ColsAtCompileTime;
+  constexpr int kMaxCols = Derived::MaxColsAtCompileTime;
+  const Eigen::Index rows = A.rows(), cols = A.cols();
+  auto fallback = [&]() {
+    if (rank_out) *rank_out = rank(A, rel_tol);
+    return pseudo_inverse(A, rel_tol);
+  };
+  if (rows < cols || cols == 0) return fallback();
+
+  detail::PlainOf<Derived> Q = A;
+  Eigen::Matrix<double, kCols, kCols, 0, kMaxCols, kMaxCols> R(cols, cols);
+  R.setZero();
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double norm = Q.col(j).norm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) return fallback();
+    R(j, j) = norm;
+    Q.col(j) /= norm;
+    for (Eigen::Index c = j + 1; c < cols; ++c) {
+      const double r = Q.col(j).dot(Q.col(c));
+      R(j, c) = r;
+      Q.col(c) -= r * Q.col(j);
+    }
+  }
+  // A+ = R^-1 Q^T by back substitution on the rows of Q^T.
+  detail::TransposedPlainOf<Derived> out = Q.transpose();
+  for (Eigen::Index i = cols - 1; i >= 0; --i) {
+    for (Eigen::Index c = i + 1; c < cols; ++c) out.row(i) -= R(i, c) * out.row(c);
+    out.row(i) /= R(i, i);
+  }
+  const double kappa_f = A.norm() * out.norm();
+  const double max_kappa = rel_tol > 0.0 ? std::min(kMaxTallConditionEstimate, 1.0 / rel_tol)
+                                         : kMaxTallConditionEstimate;
+  if (!(kappa_f <= max_kappa)) return fallback();
+  if (rank_out) *rank_out = static_cast<int>(cols);
+  return out;
 }
 
 // Orthonormal basis of Ker A (cols x (cols - rank)), e.g. the set S* of

@@ -1,0 +1,146 @@
+// Image moments of a planar region, and of a cloud of image points
+// (chapter section 6.2.4.3, [6.33]-[6.40]).
+//
+// Raw moments m_ij = integral over the region D of x^i y^j dx dy [6.33] (order
+// i + j), centred moments mu_ij = integral of (x - xg)^i (y - yg)^j [6.37],
+// area a = m00, centre of gravity xg = m10/a, yg = m01/a, normalized centred
+// moments n_ij = mu_ij / a [6.35], orientation
+// alpha = 1/2 atan2(2 mu11, mu20 - mu02) [6.39]. Coordinates are normalized.
+//
+// Two kinds of moments live in the same container:
+//  - MomentKind::Region: the exact moments of a simple polygon (a segmented
+//    region, or the image of a planar polygon: the image of a planar polygon
+//    is the polygon of the projected vertices). Their interaction matrices
+//    [6.34], [6.36], [6.38], [6.40] hold for a region lying on the plane
+//    1/Z = A x + B y + C [6.25].
+//  - MomentKind::Discrete: m_ij = sum_k x_k^i y_k^j over N image points
+//    (a = m00 = N). The region formulas do not hold for them (there is no area
+//    element whose change must be counted); their interaction matrices are
+//    derived below from the point's [6.16] with 1/Z_k = A x_k + B y_k + C.
+//
+// The translation columns of the interaction matrix of a moment of order
+// i + j need moments of order i + j + 1: a container built with order N gives
+// interaction matrices of moments of order <= N - 1 (checked, throws).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "servosim/math/types.hpp"
+#include "servosim/vs/feature.hpp"
+
+namespace servosim {
+
+// Interaction matrix of s = (a, xg, yg): area and centre of gravity of a
+// region lying on the plane 1/Z = A x + B y + C [6.34]:
+//
+//   L_a  = [ -aA  -aB  a(3/Zg - C)  3a yg  -3a xg  0 ]
+//   L_xg = [ -1/Zg  0  xg/Zg + e1  xg yg + 4n11  -(1 + xg^2 + 4n20)  yg ]
+//   L_yg = [ 0  -1/Zg  yg/Zg + e2  1 + yg^2 + 4n02  -xg yg - 4n11  -xg ]
+//
+// with 1/Zg = A xg + B yg + C, e1 = 4(A n20 + B n11), e2 = 4(A n11 + B n02),
+// n_ij = mu_ij / a [6.35]. For a point (n_ij = 0, A = B = 0) the last two rows
+// are [6.16]. Usable without a Moments object (e.g. with an ellipse's
+// moments). Allocation-free. Throws unless a > 0, 1/Zg > 0 and all values are
+// finite.
+InteractionMatrix<3> area_centroid_interaction(double a, double xg, double yg, double n20, double n11, double n02,
+                                               const InverseDepthPlane& plane);
+
+enum class MomentKind { Region, Discrete };
+
+// Moments m_ij, mu_ij of every order i + j <= order(), with their interaction
+// matrices. Fixed-size storage: building one and asking for its features
+// allocates nothing.
+class Moments {
+ public:
+  static constexpr int kMaxOrder = 8;
+
+  // Exact moments, up to `order` (1..kMaxOrder), of the simple polygon whose
+  // vertices are the columns of `vertices` (2 x n, n >= 3, normalized image
+  // coordinates, the closing edge from the last vertex to the first is
+  // implied). Closed form by Green's theorem (a sum over the triangles from
+  // the origin to each edge). Orientation-independent: clockwise and
+  // counter-clockwise vertex orders give the same moments and a positive area.
+  // Throws (naming "image_moments" and the value) on fewer than 3 vertices,
+  // a non-finite vertex, zero area (|a| <= 1e-12 * bounding-box extent^2), or
+  // two non-adjacent edges that cross properly (an O(n^2) check; touching
+  // edges and a vertex on another edge are not detected).
+  static Moments of_polygon(const Eigen::Ref<const Eigen::Matrix2Xd>& vertices, int order);
+  static Moments of_polygon(const std::vector<Eigen::Vector2d>& vertices, int order);
+
+  // Discrete moments m_ij = sum_k x_k^i y_k^j of the points (columns, n >= 1),
+  // up to `order` (1..kMaxOrder). Throws on no point or a non-finite one.
+  static Moments of_points(const Eigen::Ref<const Eigen::Matrix2Xd>& points, int order);
+  static Moments of_points(const std::vector<Eigen::Vector2d>& points, int order);
+
+  MomentKind kind() const { return kind_; }
+  int order() const { return order_; }
+
+  // Raw moment m_ij [6.33] (or its discrete sum). Throws unless i, j >= 0 and
+  // i + j <= order().
+  double m(int i, int j) const;
+  // Centred moment mu_ij [6.37], from the raw ones by the binomial expansion
+  // mu_ij = sum_{k<=i, l<=j} C(i,k) C(j,l) (-xg)^(i-k) (-yg)^(j-l) m_kl.
+  double mu(int i, int j) const;
+  // n_ij = mu_ij / a [6.35].
+  double n(int i, int j) const;
+  double area() const { return m_[0]; }  // a = m00 (N for discrete moments)
+  double xg() const { return xg_; }      // m10 / m00
+  double yg() const { return yg_; }      // m01 / m00
+  // alpha = 1/2 atan2(2 mu11, mu20 - mu02) [6.39], in (-pi/2, pi/2]. Needs
+  // order() >= 2; throws when it is undefined: mu20 == mu02 and mu11 == 0,
+  // tested as sqrt((mu20 - mu02)^2 + 4 mu11^2) <= 1e-9 (mu20 + mu02).
+  double orientation() const;
+
+  // The interaction matrices on the plane 1/Z = A x + B y + C [6.25]. Each
+  // throws unless the plane is finite and 1/Zg = A xg + B yg + C > 0 (the
+  // centroid of a visible region, or of visible points, is in front of the
+  // camera), and unless order() is at least the feature's order + 1.
+
+  // L of m_ij: [6.36] for a Region; for Discrete moments (see the .cpp):
+  //   [ -i(A m_ij + B m_{i-1,j+1} + C m_{i-1,j})
+  //     -j(A m_{i+1,j-1} + B m_ij + C m_{i,j-1})
+  //     (i+j)(A m_{i+1,j} + B m_{i,j+1} + C m_ij)
+  //     (i+j) m_{i,j+1} + j m_{i,j-1}
+  //     -(i+j) m_{i+1,j} - i m_{i-1,j}
+  //     i m_{i-1,j+1} - j m_{i+1,j-1} ]
+  RowVector6 interaction_m(int i, int j, const InverseDepthPlane& plane) const;
+  // L of mu_ij: [6.38] for a Region; the chain rule of the binomial expansion
+  // for Discrete moments.
+  RowVector6 interaction_mu(int i, int j, const InverseDepthPlane& plane) const;
+  // L of (a, xg, yg): [6.34] for a Region; for Discrete moments L_a = 0 and
+  // L_xg = L_m10 / N, L_yg = L_m01 / N.
+  InteractionMatrix<3> interaction_area_centroid(const InverseDepthPlane& plane) const;
+  // L of alpha: [6.40] for a Region; for Discrete moments
+  //   L_alpha = ((mu20 - mu02) L_mu11 - mu11 (L_mu20 - L_mu02)) / Delta,
+  //   Delta = (mu20 - mu02)^2 + 4 mu11^2.
+  RowVector6 interaction_orientation(const InverseDepthPlane& plane) const;
+
+  // The features with their interaction matrices.
+  Feature<3> area_centroid_feature(const InverseDepthPlane& plane) const;
+  Feature<1> orientation_feature(const InverseDepthPlane& plane) const;
+
+ private:
+  static constexpr int kSize = (kMaxOrder + 1) * (kMaxOrder + 2) / 2;
+  static constexpr int index(int i, int j) { return (i + j) * (i + j + 1) / 2 + j; }
+
+  Moments(MomentKind kind, int order) : kind_(kind), order_(order) {}
+  void finish();  // centroid and centred moments from the raw ones
+  void require_index(int i, int j, const char* what) const;
+  void require_interaction(int feature_order, const InverseDepthPlane& plane, const char* what) const;
+  // Unchecked accessors: 0 outside 0 <= i, j and i + j <= order().
+  double m_at(int i, int j) const;
+  double mu_at(int i, int j) const;
+  RowVector6 interaction_m_unchecked(int i, int j, const InverseDepthPlane& plane) const;
+  RowVector6 interaction_mu_unchecked(int i, int j, const InverseDepthPlane& plane) const;
+  double orientation_delta() const;  // Delta, after checking alpha is defined
+
+  MomentKind kind_;
+  int order_;
+  double xg_ = 0.0;
+  double yg_ = 0.0;
+  std::array<double, kSize> m_{};
+  std::array<double, kSize> mu_{};
+};
+
+}  // namespace servosim
