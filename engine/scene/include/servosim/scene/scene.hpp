@@ -1,0 +1,157 @@
+// The model a scene file fixes (docs/scene-format.md). Immutable once loaded:
+// each run owns its mutable state elsewhere (STYLE.md rule 1).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "servosim/math/types.hpp"
+
+namespace servosim::scene {
+
+// Where a value came from, for error messages: "scene.yaml:12:5".
+struct SourceMark {
+  std::string file;
+  int line = 0;    // 1-based
+  int column = 0;  // 1-based
+  std::string str() const;
+};
+
+struct Shape {
+  enum class Type { None, Plane, Box, Sphere, Cylinder, Mesh };
+  Type type = Type::None;
+  Vector3 normal = Vector3::UnitZ();  // plane
+  double offset = 0.0;                // plane
+  Vector3 size = Vector3::Zero();     // box
+  double radius = 0.0;                // sphere, cylinder
+  double height = 0.0;                // cylinder
+  std::string mesh_file;              // mesh, absolute path
+  double scale = 1.0;                 // mesh
+};
+
+struct Body {
+  std::string name;
+  Pose wMb = Pose::Identity();
+  Shape shape;
+  Vector3 linear_velocity = Vector3::Zero();   // scripted motion, world frame
+  Vector3 angular_velocity = Vector3::Zero();  // scripted motion, world frame
+  SourceMark mark;
+};
+
+struct Target {
+  enum class Kind { Points, Segments, Polygon, Sphere };
+  std::string name;
+  std::string body;               // frame of the coordinates
+  Kind kind = Kind::Points;
+  std::vector<Vector3> points;    // points / polygon vertices / segment end points (2 per segment) / sphere centre
+  double radius = 0.0;            // sphere
+  SourceMark mark;
+};
+
+struct CameraIntrinsics {
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
+  int width = 0, height = 0;
+};
+
+struct Camera {
+  std::string name;
+  CameraIntrinsics intrinsics;
+  CameraIntrinsics model_intrinsics;  // = intrinsics unless the scene says otherwise
+  // Resolved to the world frame. A mounted camera has both = wMb * bMc.
+  Pose wMc_initial = Pose::Identity();
+  Pose wMc_desired = Pose::Identity();
+  std::string relative_to;  // the body the scene's cMo poses refer to; empty = world
+  // A camera fixed to a (motionless) body: its name and the camera's pose in
+  // it. Empty for a free camera, moved by the controller (cameras[0] is free).
+  std::string mount;
+  Pose bMc = Pose::Identity();
+  SourceMark mark;
+};
+
+// A plugin parameter as written in the scene: scalars as text, sequences of
+// scalars in flow style "[a, b]".
+struct PluginParam {
+  PluginParam() = default;
+  // A scalar parameter (what a command line or a test gives).
+  PluginParam(std::string key_text, std::string value_text, SourceMark value_mark = {})
+      : key(std::move(key_text)), value(std::move(value_text)), mark(std::move(value_mark)) {}
+
+  std::string key;
+  std::string value;               // the text above
+  SourceMark mark;                 // of the value
+  SourceMark key_mark;             // of the key
+  bool is_list = false;            // written as a sequence
+  std::vector<std::string> items;  // its scalars, as written (is_list only)
+};
+
+struct Sensor {
+  enum class Role { Primary, Secondary };
+  enum class Desired { Computed, Learned };
+  std::string name;
+  std::string plugin;
+  std::string camera;  // the sensor frame
+  Role role = Role::Primary;
+  Desired desired = Desired::Computed;
+  std::vector<PluginParam> params;
+  SourceMark mark;         // of the sensor's map
+  SourceMark plugin_mark;  // of the plugin name: where "no plugin named ..." points
+};
+
+struct Gain {
+  bool adaptive = false;
+  double constant = 0.5;
+  double l0 = 0.0, linf = 0.0, slope0 = 0.0;  // adaptive
+  // lambda(|e|) = (l0 - linf) exp(-slope0 |e| / (l0 - linf)) + linf
+  double at(double error_norm) const;
+};
+
+struct Controller {
+  std::string plugin;
+  std::vector<PluginParam> params;
+  Gain gain;
+  SourceMark mark;         // of the controller's map
+  SourceMark plugin_mark;  // of the plugin name
+};
+
+struct Timing {
+  double control_period = 0.04;
+  double physics_step = 0.001;
+  long physics_steps_per_control = 40;  // control_period / physics_step, an exact integer
+};
+
+struct Stop {
+  double error_norm = 1e-6;
+  long max_iterations = 3000;
+  double max_time = 1e9;
+};
+
+struct Output {
+  bool log = true;
+  bool plots = true;
+};
+
+struct Scene {
+  std::string name;
+  std::string file;       // absolute path of the top-level file
+  std::string directory;  // its directory (scene-relative paths resolve here)
+  unsigned seed = 0;
+  std::vector<Body> bodies;
+  std::vector<Target> targets;
+  std::vector<Camera> cameras;
+  std::vector<Sensor> sensors;
+  Controller controller;
+  Timing timing;
+  Stop stop;
+  Output output;
+  std::vector<std::string> plugin_path;  // absolute directories
+
+  const Body* find_body(const std::string& name) const;
+  const Target* find_target(const std::string& name) const;
+  const Camera* find_camera(const std::string& name) const;
+  const Sensor* find_sensor(const std::string& name) const;
+};
+
+}  // namespace servosim::scene

@@ -1,0 +1,67 @@
+// Private to engine/scene: typed reads of YamlNodes that throw SceneError
+// naming the node's mark, its key path ("cameras[0].intrinsics.fx"), what was
+// expected and what was found.
+#pragma once
+
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "servosim/math/types.hpp"
+#include "servosim/scene/scene_error.hpp"
+#include "yaml_tree.hpp"
+
+namespace servosim::scene::detail {
+
+// "a.b" / "a[3]" / "b" at the top level.
+std::string child_path(const std::string& path, const std::string& key);
+std::string index_path(const std::string& path, std::size_t index);
+
+// How a node reads in a message: 'text', a list, a map, nothing.
+std::string describe(const YamlNode& node);
+
+[[noreturn]] void fail(const SourceMark& mark, const std::string& path, const std::string& detail);
+// "expected <expected>, got <describe(node)>".
+[[noreturn]] void fail_expected(const YamlNode& node, const std::string& path, const std::string& expected);
+
+// Suggestions for a misspelled key: " (did you mean 'fx'?)", or the list of
+// allowed keys when nothing is near.
+std::string suggest_key(const std::string& key, const std::vector<std::string>& allowed);
+
+// A map whose keys were checked against an allowed list on construction
+// (first unknown key in file order is the error).
+class MapView {
+ public:
+  MapView(const YamlNode& node, std::string path, std::vector<std::string> allowed);
+
+  const YamlNode* find(const std::string& key) const;
+  const YamlEntry* entry(const std::string& key) const;
+  // Throws "missing required key" at the map's mark.
+  const YamlNode& require(const std::string& key) const;
+  std::string path_of(const std::string& key) const { return child_path(path_, key); }
+  const std::string& path() const { return path_; }
+  const YamlNode& node() const { return node_; }
+
+ private:
+  const YamlNode& node_;
+  std::string path_;
+};
+
+// A list (empty allowed).
+const std::vector<YamlNode>& read_list(const YamlNode& node, const std::string& path, const std::string& expected);
+
+std::string read_string(const YamlNode& node, const std::string& path);
+// A name of a body, target, camera or sensor: [A-Za-z0-9_][A-Za-z0-9_.-]*.
+std::string read_name(const YamlNode& node, const std::string& path);
+double read_number(const YamlNode& node, const std::string& path);  // finite
+double read_positive(const YamlNode& node, const std::string& path);  // finite, > 0
+long read_integer(const YamlNode& node, const std::string& path, long min, long max);
+bool read_bool(const YamlNode& node, const std::string& path);
+Vector3 read_vector3(const YamlNode& node, const std::string& path);
+
+// Parsing only, no throw: a plain scalar as a double (YAML's .inf / .nan
+// spellings included; non-finite values come back as such).
+std::optional<double> parse_number(const YamlNode& node);
+
+}  // namespace servosim::scene::detail

@@ -1,0 +1,36 @@
+#include "servosim/scene/scene.hpp"
+
+#include <cmath>
+
+namespace servosim::scene {
+
+std::string SourceMark::str() const {
+  std::string out = file.empty() ? std::string("<scene>") : file;
+  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  return out;
+}
+
+double Gain::at(double error_norm) const {
+  if (!adaptive) return constant;
+  const double span = l0 - linf;
+  if (!(span > 0.0)) return linf;  // degenerate: the loader refuses l0 <= linf
+  return span * std::exp(-slope0 * error_norm / span) + linf;
+}
+
+namespace {
+
+template <typename T>
+const T* find_named(const std::vector<T>& items, const std::string& name) {
+  for (const T& item : items)
+    if (item.name == name) return &item;
+  return nullptr;
+}
+
+}  // namespace
+
+const Body* Scene::find_body(const std::string& name) const { return find_named(bodies, name); }
+const Target* Scene::find_target(const std::string& name) const { return find_named(targets, name); }
+const Camera* Scene::find_camera(const std::string& name) const { return find_named(cameras, name); }
+const Sensor* Scene::find_sensor(const std::string& name) const { return find_named(sensors, name); }
+
+}  // namespace servosim::scene

@@ -1,0 +1,629 @@
+#include "servosim/scene/scene_loader.hpp"
+
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <system_error>
+
+#include "field_reader.hpp"
+#include "servosim/math/se3.hpp"
+#include "servosim/scene/pose_spec.hpp"
+#include "yaml_tree.hpp"
+
+namespace servosim::scene {
+
+namespace {
+
+namespace fs = std::filesystem;
+using detail::child_path;
+using detail::describe;
+using detail::fail;
+using detail::fail_expected;
+using detail::index_path;
+using detail::MapView;
+using detail::read_bool;
+using detail::read_integer;
+using detail::read_list;
+using detail::read_name;
+using detail::read_number;
+using detail::read_positive;
+using detail::read_string;
+using detail::read_vector3;
+using detail::YamlEntry;
+using detail::YamlNode;
+
+std::string format_number(double value) {
+  std::ostringstream os;
+  os.precision(12);
+  os << value;
+  return os.str();
+}
+
+// A path written in a scene file, made absolute against the directory of the
+// file that wrote it (the node's mark knows which, across includes).
+std::string resolve_path(const YamlNode& node, const std::string& written) {
+  const fs::path path(written);
+  if (path.is_absolute()) return path.lexically_normal().string();
+  std::error_code ec;
+  const fs::path file = fs::absolute(node.mark.file, ec);
+  return (file.parent_path() / path).lexically_normal().string();
+}
+
+// Names in one namespace (bodies and cameras share the frame names).
+class NameSet {
+ public:
+  explicit NameSet(std::string what) : what_(std::move(what)) {}
+  void add(const std::string& name, const YamlNode& node, const std::string& path) {
+    const auto [where, inserted] = seen_.emplace(name, node.mark);
+    if (!inserted) fail(node.mark, path, "duplicate " + what_ + " name '" + name + "' (first at " + where->second.str() + ")");
+  }
+
+ private:
+  std::string what_;
+  std::map<std::string, SourceMark> seen_;
+};
+
+// A reference by name to something already read: `names` in file order.
+void require_known(const std::string& name, const std::vector<std::string>& names, const YamlNode& node,
+                   const std::string& path, const std::string& what) {
+  if (std::find(names.begin(), names.end(), name) != names.end()) return;
+  const std::string hint = names.empty() ? "the scene has none" : detail::suggest_key(name, names);
+  fail(node.mark, path, "'" + name + "' names no " + what + "; " + hint);
+}
+
+// ---- poses ------------------------------------------------------------------
+
+Pose read_pose(const YamlNode& node, const std::string& path) {
+  std::vector<std::string> allowed{"translation"};
+  for (const RotationKey& k : rotation_keys()) allowed.push_back(k.key);
+  const MapView map(node, path, allowed);
+  PoseSpec spec;
+  if (const YamlNode* t = map.find("translation")) spec.translation = read_vector3(*t, map.path_of("translation"));
+  const YamlEntry* rotation = nullptr;
+  for (const YamlEntry& entry : node.entries) {
+    if (entry.key == "translation") continue;
+    if (rotation != nullptr)
+      fail(entry.key_mark, map.path_of(entry.key),
+           "a pose takes at most one rotation key, and '" + rotation->key + "' is already given");
+    rotation = &entry;
+  }
+  if (rotation != nullptr) {
+    const RotationKey key = *find_rotation_key(rotation->key);  // MapView admitted only these
+    spec.form = key.form;
+    spec.unit = key.unit;
+    spec.angles = read_vector3(rotation->value, map.path_of(rotation->key));
+  }
+  return pose_from_spec(spec);
+}
+
+// ---- world ------------------------------------------------------------------
+
+Shape read_shape(const YamlNode& node, const std::string& path) {
+  if (node.kind != YamlNode::Kind::Map) fail_expected(node, path, "a map {type: ...}");
+  const YamlEntry* type_entry = node.find("type");
+  if (type_entry == nullptr) fail(node.mark, child_path(path, "type"), "missing required key 'type'");
+  const std::string type_path = child_path(path, "type");
+  const std::string type = read_string(type_entry->value, type_path);
+  Shape shape;
+  if (type == "plane") {
+    const MapView map(node, path, {"type", "normal", "offset"});
+    shape.type = Shape::Type::Plane;
+    const YamlNode& normal = map.require("normal");
+    shape.normal = read_vector3(normal, map.path_of("normal"));
+    if (std::abs(shape.normal.norm() - 1.0) > 1e-6)
+      fail(normal.mark, map.path_of("normal"),
+           "expected a unit vector, got one of norm " + format_number(shape.normal.norm()));
+    if (const YamlNode* offset = map.find("offset")) shape.offset = read_number(*offset, map.path_of("offset"));
+  } else if (type == "box") {
+    const MapView map(node, path, {"type", "size"});
+    shape.type = Shape::Type::Box;
+    const YamlNode& size = map.require("size");
+    shape.size = read_vector3(size, map.path_of("size"));
+    for (std::size_t i = 0; i < 3; ++i)
+      if (!(shape.size[static_cast<Eigen::Index>(i)] > 0.0))
+        fail_expected(size.items[i], index_path(map.path_of("size"), i), "a number > 0");
+  } else if (type == "sphere") {
+    const MapView map(node, path, {"type", "radius"});
+    shape.type = Shape::Type::Sphere;
+    shape.radius = read_positive(map.require("radius"), map.path_of("radius"));
+  } else if (type == "cylinder") {
+    const MapView map(node, path, {"type", "radius", "height"});
+    shape.type = Shape::Type::Cylinder;
+    shape.radius = read_positive(map.require("radius"), map.path_of("radius"));
+    shape.height = read_positive(map.require("height"), map.path_of("height"));
+  } else if (type == "mesh") {
+    const MapView map(node, path, {"type", "file", "scale"});
+    shape.type = Shape::Type::Mesh;
+    const YamlNode& file = map.require("file");
+    const std::string written = read_string(file, map.path_of("file"));
+    shape.mesh_file = resolve_path(file, written);
+    std::error_code ec;
+    if (!fs::is_regular_file(shape.mesh_file, ec))
+      fail(file.mark, map.path_of("file"), "no mesh file '" + written + "' (looked for " + shape.mesh_file + ")");
+    if (const YamlNode* scale = map.find("scale")) shape.scale = read_positive(*scale, map.path_of("scale"));
+  } else {
+    fail_expected(type_entry->value, type_path, "one of 'plane', 'box', 'sphere', 'cylinder', 'mesh'");
+  }
+  return shape;
+}
+
+Body read_body(const YamlNode& node, const std::string& path) {
+  const MapView map(node, path, {"name", "pose", "shape", "motion"});
+  Body body;
+  body.mark = node.mark;
+  const YamlNode& name = map.require("name");
+  body.name = read_name(name, map.path_of("name"));
+  if (body.name == "world") fail(name.mark, map.path_of("name"), "'world' is reserved for the world frame");
+  if (const YamlNode* pose = map.find("pose")) body.wMb = read_pose(*pose, map.path_of("pose"));
+  if (const YamlNode* shape = map.find("shape")) body.shape = read_shape(*shape, map.path_of("shape"));
+  if (const YamlNode* motion = map.find("motion")) {
+    const MapView m(*motion, map.path_of("motion"), {"linear", "angular"});
+    if (const YamlNode* v = m.find("linear")) body.linear_velocity = read_vector3(*v, m.path_of("linear"));
+    if (const YamlNode* w = m.find("angular")) body.angular_velocity = read_vector3(*w, m.path_of("angular"));
+  }
+  return body;
+}
+
+// ---- targets ----------------------------------------------------------------
+
+void check_polygon(const YamlNode& list, const std::vector<Vector3>& vertices, const std::string& path) {
+  const Eigen::Index n = static_cast<Eigen::Index>(vertices.size());
+  Vector3 centroid = Vector3::Zero();
+  for (const Vector3& v : vertices) centroid += v;
+  centroid /= static_cast<double>(n);
+  Eigen::MatrixXd centred(n, 3);
+  double extent = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    centred.row(i) = (vertices[static_cast<std::size_t>(i)] - centroid).transpose();
+    extent = std::max(extent, centred.row(i).norm());
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeFullV);
+  const Vector3 sigma = svd.singularValues();
+  if (!(sigma[1] > 1e-9 * sigma[0]))
+    fail(list.mark, path, "expected vertices spanning a plane, got vertices that are all on one line");
+  const Vector3 normal = svd.matrixV().col(2);
+  const double tolerance = 1e-6 * extent;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double off = std::abs(centred.row(i).dot(normal.transpose()));
+    if (off > tolerance)
+      fail(list.items[static_cast<std::size_t>(i)].mark, index_path(path, static_cast<std::size_t>(i)),
+           "expected coplanar vertices, this one is " + format_number(off) +
+               " m off the plane of best fit (tolerance " + format_number(tolerance) + " m)");
+  }
+}
+
+Target read_target(const YamlNode& node, const std::string& path, const std::vector<std::string>& bodies) {
+  const MapView map(node, path, {"name", "body", "points", "segments", "polygon", "sphere"});
+  Target target;
+  target.mark = node.mark;
+  target.name = read_name(map.require("name"), map.path_of("name"));
+  const YamlNode& body = map.require("body");
+  target.body = read_name(body, map.path_of("body"));
+  require_known(target.body, bodies, body, map.path_of("body"), "body");
+
+  const YamlEntry* geometry = nullptr;
+  for (const YamlEntry& entry : node.entries) {
+    if (entry.key == "name" || entry.key == "body") continue;
+    if (geometry != nullptr)
+      fail(entry.key_mark, map.path_of(entry.key),
+           "a target takes exactly one geometry key, and '" + geometry->key + "' is already given");
+    geometry = &entry;
+  }
+  if (geometry == nullptr)
+    fail(node.mark, path, "missing the geometry: expected one of 'points', 'segments', 'polygon', 'sphere'");
+
+  const YamlNode& value = geometry->value;
+  const std::string gpath = map.path_of(geometry->key);
+  if (geometry->key == "points") {
+    target.kind = Target::Kind::Points;
+    const auto& items = read_list(value, gpath, "a list of points [[x, y, z], ...]");
+    if (items.empty()) fail_expected(value, gpath, "at least one point");
+    for (std::size_t i = 0; i < items.size(); ++i) target.points.push_back(read_vector3(items[i], index_path(gpath, i)));
+  } else if (geometry->key == "segments") {
+    target.kind = Target::Kind::Segments;
+    const auto& items = read_list(value, gpath, "a list of segments [[[x, y, z], [x, y, z]], ...]");
+    if (items.empty()) fail(value.mark, gpath, "expected at least one segment, got an empty list");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string spath = index_path(gpath, i);
+      const auto& ends = read_list(items[i], spath, "a segment [[x, y, z], [x, y, z]]");
+      if (ends.size() != 2)
+        fail(items[i].mark, spath, "expected a segment of 2 end points, got " + std::to_string(ends.size()));
+      const Vector3 a = read_vector3(ends[0], index_path(spath, 0));
+      const Vector3 b = read_vector3(ends[1], index_path(spath, 1));
+      if (a == b) fail(items[i].mark, spath, "expected two distinct end points, got the same point twice");
+      target.points.push_back(a);
+      target.points.push_back(b);
+    }
+  } else if (geometry->key == "polygon") {
+    target.kind = Target::Kind::Polygon;
+    const auto& items = read_list(value, gpath, "a list of vertices [[x, y, z], ...]");
+    if (items.size() < 3)
+      fail(value.mark, gpath, "expected at least 3 vertices, got " + std::to_string(items.size()));
+    for (std::size_t i = 0; i < items.size(); ++i) target.points.push_back(read_vector3(items[i], index_path(gpath, i)));
+    check_polygon(value, target.points, gpath);
+  } else {  // sphere
+    target.kind = Target::Kind::Sphere;
+    const MapView sphere(value, gpath, {"center", "radius"});
+    target.points.push_back(read_vector3(sphere.require("center"), sphere.path_of("center")));
+    target.radius = read_positive(sphere.require("radius"), sphere.path_of("radius"));
+  }
+  return target;
+}
+
+// ---- cameras ----------------------------------------------------------------
+
+constexpr long kMaxImageSide = 65536;
+
+// `defaults` given: keys may be left out and take its values (model_intrinsics).
+CameraIntrinsics read_intrinsics(const YamlNode& node, const std::string& path, const CameraIntrinsics* defaults) {
+  const MapView map(node, path, {"fx", "fy", "cx", "cy", "width", "height"});
+  CameraIntrinsics k = defaults != nullptr ? *defaults : CameraIntrinsics{};
+  const auto value = [&](const std::string& key) -> const YamlNode* {
+    return defaults != nullptr ? map.find(key) : &map.require(key);
+  };
+  if (const YamlNode* v = value("fx")) k.fx = read_positive(*v, map.path_of("fx"));
+  if (const YamlNode* v = value("fy")) k.fy = read_positive(*v, map.path_of("fy"));
+  if (const YamlNode* v = value("cx")) k.cx = read_number(*v, map.path_of("cx"));
+  if (const YamlNode* v = value("cy")) k.cy = read_number(*v, map.path_of("cy"));
+  if (const YamlNode* v = value("width")) k.width = static_cast<int>(read_integer(*v, map.path_of("width"), 1, kMaxImageSide));
+  if (const YamlNode* v = value("height")) k.height = static_cast<int>(read_integer(*v, map.path_of("height"), 1, kMaxImageSide));
+  return k;
+}
+
+// A camera fixed to a body: mount {body, pose: bMc}. Its pose follows from
+// the body's, so it takes none of the free camera's pose keys.
+void read_mount(Camera& camera, const MapView& map, std::size_t index, const std::vector<Body>& bodies,
+                const std::vector<std::string>& body_names) {
+  const YamlEntry& mount_entry = *map.entry("mount");
+  for (const char* key : {"relative_to", "initial_cMo", "initial_wMc", "desired_cMo", "desired_wMc"})
+    if (const YamlEntry* other = map.entry(key))
+      fail(other->key_mark, map.path_of(key),
+           "a mounted camera takes no '" + std::string(key) + "': its pose is the mount's (wMc = wMb bMc)");
+  const std::string mpath = map.path_of("mount");
+  if (index == 0)
+    fail(mount_entry.key_mark, mpath,
+         "expected cameras[0], the camera the controller moves, to be free: give it initial and desired poses, "
+         "not a mount (put mounted cameras after it)");
+  const MapView mount(mount_entry.value, mpath, {"body", "pose"});
+  const YamlNode& body = mount.require("body");
+  camera.mount = read_name(body, mount.path_of("body"));
+  require_known(camera.mount, body_names, body, mount.path_of("body"), "body");
+  camera.bMc = read_pose(mount.require("pose"), mount.path_of("pose"));
+  for (const Body& b : bodies) {
+    if (b.name != camera.mount) continue;
+    if (!b.linear_velocity.isZero(0.0) || !b.angular_velocity.isZero(0.0))
+      fail(body.mark, mount.path_of("body"),
+           "expected a body without motion: cameras mounted on moving bodies are not supported yet, and body '" +
+               b.name + "' has a scripted motion");
+    camera.wMc_initial = camera.wMc_desired = b.wMb * camera.bMc;
+  }
+}
+
+Camera read_camera(const YamlNode& node, const std::string& path, std::size_t index, const std::vector<Body>& bodies,
+                   const std::vector<std::string>& body_names) {
+  const MapView map(node, path,
+                    {"name", "intrinsics", "model_intrinsics", "mount", "relative_to", "initial_cMo", "initial_wMc",
+                     "desired_cMo", "desired_wMc"});
+  Camera camera;
+  camera.mark = node.mark;
+  const YamlNode& name = map.require("name");
+  camera.name = read_name(name, map.path_of("name"));
+  if (camera.name == "world") fail(name.mark, map.path_of("name"), "'world' is reserved for the world frame");
+  camera.intrinsics = read_intrinsics(map.require("intrinsics"), map.path_of("intrinsics"), nullptr);
+  camera.model_intrinsics = camera.intrinsics;
+  if (const YamlNode* model = map.find("model_intrinsics"))
+    camera.model_intrinsics = read_intrinsics(*model, map.path_of("model_intrinsics"), &camera.intrinsics);
+  if (map.find("mount") != nullptr) {
+    read_mount(camera, map, index, bodies, body_names);
+    return camera;
+  }
+
+  Pose wMo = Pose::Identity();
+  std::string origin = "the world frame";
+  if (const YamlNode* relative = map.find("relative_to")) {
+    camera.relative_to = read_name(*relative, map.path_of("relative_to"));
+    require_known(camera.relative_to, body_names, *relative, map.path_of("relative_to"), "body");
+    for (const Body& body : bodies)
+      if (body.name == camera.relative_to) wMo = body.wMb;
+    origin = "body '" + camera.relative_to + "'";
+  }
+
+  for (const std::string which : {"initial", "desired"}) {
+    const std::string cMo_key = which + "_cMo", wMc_key = which + "_wMc";
+    const YamlEntry* cMo_entry = map.entry(cMo_key);
+    const YamlEntry* wMc_entry = map.entry(wMc_key);
+    if (cMo_entry != nullptr && wMc_entry != nullptr) {
+      const YamlEntry* second = cMo_entry > wMc_entry ? cMo_entry : wMc_entry;  // later in file order
+      fail(second->key_mark, map.path_of(second->key),
+           "expected one of '" + cMo_key + "' or '" + wMc_key + "', got both");
+    }
+    if (cMo_entry == nullptr && wMc_entry == nullptr)
+      fail(node.mark, map.path_of(cMo_key),
+           "missing required pose: give '" + cMo_key + "' or '" + wMc_key + "' (or a 'mount')");
+    const YamlEntry& entry = cMo_entry != nullptr ? *cMo_entry : *wMc_entry;
+    const std::string pose_path = map.path_of(entry.key);
+    const Pose given = read_pose(entry.value, pose_path);
+    Pose wMc;
+    Pose cMo;
+    if (cMo_entry != nullptr) {
+      cMo = given;
+      wMc = wMo * inverse(cMo);
+    } else {
+      wMc = given;
+      cMo = inverse(wMc) * wMo;
+    }
+    // Without relative_to, a wMc pose says nothing about what the camera faces.
+    const bool check = cMo_entry != nullptr || !camera.relative_to.empty();
+    if (check && !(cMo.translation().z() > 0.0))
+      fail(entry.value.mark, pose_path,
+           "expected the origin of " + origin + " in front of the camera (Z > 0 in the camera frame), got Z = " +
+               format_number(cMo.translation().z()));
+    (which == std::string("initial") ? camera.wMc_initial : camera.wMc_desired) = wMc;
+  }
+  return camera;
+}
+
+// ---- plugins ----------------------------------------------------------------
+
+// A scalar inside a re-emitted flow sequence, quoted where YAML would not
+// read it back as the same plain scalar. The plugins' parser
+// (servosim/sdk_params.hpp) takes an item up to its closing quote, with no
+// escapes: the quote is one the item does not hold.
+std::string flow_item(const YamlNode& item, const std::string& path) {
+  const std::string& text = item.scalar;
+  const bool special = text.empty() || text.find_first_of(",[]{}:#\"'\n\t&*!|>%@`") != std::string::npos ||
+                       text.front() == ' ' || text.back() == ' ' || text.front() == '-' || text.front() == '?';
+  const bool numeric_dash = text.size() > 1 && text.front() == '-' && detail::parse_number(item).has_value();
+  if (item.plain && (!special || numeric_dash)) return text;
+  if (text.find('"') == std::string::npos) return "\"" + text + "\"";
+  if (text.find('\'') == std::string::npos) return "'" + text + "'";
+  fail(item.mark, path, "expected a list item with at most one kind of quote (' or \"), got both");
+}
+
+std::vector<PluginParam> read_params(const YamlNode& node, const std::string& path) {
+  if (node.kind != YamlNode::Kind::Map) fail_expected(node, path, "a map of plugin parameters");
+  const std::string expected = "a scalar or a list of scalars";
+  std::vector<PluginParam> params;
+  for (const YamlEntry& entry : node.entries) {
+    const std::string ppath = child_path(path, entry.key);
+    PluginParam param;
+    param.key = entry.key;
+    param.key_mark = entry.key_mark;
+    param.mark = entry.value.mark;
+    const YamlNode& value = entry.value;
+    if (value.kind == YamlNode::Kind::Scalar) {
+      param.value = value.scalar;
+    } else if (value.kind == YamlNode::Kind::Sequence) {
+      param.is_list = true;
+      param.value = "[";
+      for (std::size_t i = 0; i < value.items.size(); ++i) {
+        const YamlNode& item = value.items[i];
+        if (item.kind != YamlNode::Kind::Scalar)
+          fail_expected(item, index_path(ppath, i), "a scalar (params take lists of scalars only)");
+        param.items.push_back(item.scalar);
+        param.value += (i > 0 ? ", " : "") + flow_item(item, index_path(ppath, i));
+      }
+      param.value += "]";
+    } else if (value.kind == YamlNode::Kind::Map) {
+      fail(value.mark, ppath, "expected " + expected + ", got a map (nested maps in params are not supported yet)");
+    } else {
+      fail_expected(value, ppath, expected);
+    }
+    params.push_back(std::move(param));
+  }
+  return params;
+}
+
+Sensor read_sensor(const YamlNode& node, const std::string& path, const std::vector<std::string>& cameras) {
+  const MapView map(node, path, {"name", "plugin", "camera", "role", "desired", "params"});
+  Sensor sensor;
+  sensor.mark = node.mark;
+  sensor.name = read_name(map.require("name"), map.path_of("name"));
+  const YamlNode& plugin = map.require("plugin");
+  sensor.plugin = read_name(plugin, map.path_of("plugin"));
+  sensor.plugin_mark = plugin.mark;
+  const YamlNode& camera = map.require("camera");
+  sensor.camera = read_name(camera, map.path_of("camera"));
+  require_known(sensor.camera, cameras, camera, map.path_of("camera"), "camera");
+  if (const YamlNode* role = map.find("role")) {
+    const std::string text = role->kind == YamlNode::Kind::Scalar ? role->scalar : "";
+    if (text == "primary") sensor.role = Sensor::Role::Primary;
+    else if (text == "secondary") sensor.role = Sensor::Role::Secondary;
+    else fail_expected(*role, map.path_of("role"), "'primary' or 'secondary'");
+  }
+  if (const YamlNode* desired = map.find("desired")) {
+    const std::string text = desired->kind == YamlNode::Kind::Scalar ? desired->scalar : "";
+    if (text == "computed") sensor.desired = Sensor::Desired::Computed;
+    else if (text == "learned") sensor.desired = Sensor::Desired::Learned;
+    else fail_expected(*desired, map.path_of("desired"), "'computed' or 'learned'");
+  }
+  if (const YamlNode* params = map.find("params")) sensor.params = read_params(*params, map.path_of("params"));
+  return sensor;
+}
+
+Gain read_gain(const YamlNode& node, const std::string& path) {
+  Gain gain;
+  if (node.kind != YamlNode::Kind::Map) {
+    if (!detail::parse_number(node)) fail_expected(node, path, "a number or a map {adaptive: {l0, linf, slope0}}");
+    gain.constant = read_positive(node, path);
+    return gain;
+  }
+  const MapView map(node, path, {"adaptive"});
+  const YamlNode& adaptive = map.require("adaptive");
+  const MapView a(adaptive, map.path_of("adaptive"), {"l0", "linf", "slope0"});
+  gain.adaptive = true;
+  const YamlNode& l0 = a.require("l0");
+  gain.l0 = read_positive(l0, a.path_of("l0"));
+  gain.linf = read_positive(a.require("linf"), a.path_of("linf"));
+  gain.slope0 = read_positive(a.require("slope0"), a.path_of("slope0"));
+  if (!(gain.l0 > gain.linf))
+    fail(l0.mark, a.path_of("l0"),
+         "expected l0 = lambda(0) > linf = lambda(inf), got l0 = " + format_number(gain.l0) +
+             " and linf = " + format_number(gain.linf));
+  return gain;
+}
+
+Controller read_controller(const YamlNode& node, const std::string& path) {
+  const MapView map(node, path, {"plugin", "params", "gain"});
+  Controller controller;
+  controller.mark = node.mark;
+  const YamlNode& plugin = map.require("plugin");
+  controller.plugin = read_name(plugin, map.path_of("plugin"));
+  controller.plugin_mark = plugin.mark;
+  if (const YamlNode* params = map.find("params")) controller.params = read_params(*params, map.path_of("params"));
+  controller.gain = read_gain(map.require("gain"), map.path_of("gain"));
+  return controller;
+}
+
+// ---- timing, stop, output -----------------------------------------------------
+
+Timing read_timing(const YamlNode& node, const std::string& path) {
+  const MapView map(node, path, {"control_period", "physics_step"});
+  Timing timing;
+  const YamlNode* control = map.find("control_period");
+  const YamlNode* physics = map.find("physics_step");
+  if (control != nullptr) timing.control_period = read_positive(*control, map.path_of("control_period"));
+  if (physics != nullptr) timing.physics_step = read_positive(*physics, map.path_of("physics_step"));
+  const double ratio = timing.control_period / timing.physics_step;
+  const double steps = std::round(ratio);
+  if (!(steps >= 1.0) || std::abs(ratio - steps) > 1e-9 * ratio || steps > static_cast<double>(std::numeric_limits<long>::max())) {
+    const YamlNode& where = physics != nullptr ? *physics : control != nullptr ? *control : node;
+    const std::string key = physics != nullptr || control == nullptr ? "physics_step" : "control_period";
+    fail(where.mark, map.path_of(key),
+         "expected a physics_step that divides control_period, got physics_step = " +
+             format_number(timing.physics_step) + " and control_period = " + format_number(timing.control_period) +
+             " (ratio " + format_number(ratio) + ")");
+  }
+  timing.physics_steps_per_control = static_cast<long>(steps);
+  return timing;
+}
+
+Stop read_stop(const YamlNode& node, const std::string& path) {
+  const MapView map(node, path, {"error_norm", "max_iterations", "max_time"});
+  Stop stop;
+  if (const YamlNode* v = map.find("error_norm")) stop.error_norm = read_positive(*v, map.path_of("error_norm"));
+  if (const YamlNode* v = map.find("max_iterations"))
+    stop.max_iterations = read_integer(*v, map.path_of("max_iterations"), 1, std::numeric_limits<long>::max());
+  if (const YamlNode* v = map.find("max_time")) stop.max_time = read_positive(*v, map.path_of("max_time"));
+  return stop;
+}
+
+Output read_output(const YamlNode& node, const std::string& path) {
+  const MapView map(node, path, {"log", "plots"});
+  Output output;
+  if (const YamlNode* v = map.find("log")) output.log = read_bool(*v, map.path_of("log"));
+  if (const YamlNode* v = map.find("plots")) output.plots = read_bool(*v, map.path_of("plots"));
+  return output;
+}
+
+// ---- the whole scene ----------------------------------------------------------
+
+Scene build_scene(const YamlNode& root, const std::string& file) {
+  const MapView map(root, "",
+                    {"include", "name", "seed", "world", "targets", "cameras", "sensors", "controller", "timing",
+                     "stop", "output", "plugin_path"});
+  Scene scene;
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(file, ec).lexically_normal();
+  scene.file = absolute.string();
+  scene.directory = absolute.parent_path().string();
+  scene.name = absolute.stem().string();
+  if (const YamlNode* name = map.find("name")) scene.name = read_string(*name, "name");
+  if (const YamlNode* seed = map.find("seed"))
+    scene.seed = static_cast<unsigned>(read_integer(*seed, "seed", 0, std::numeric_limits<unsigned>::max()));
+
+  // Sections are read in the order of their references (bodies, targets and
+  // cameras name bodies, sensors name cameras). A required section that is
+  // missing is reported last, so that a mistake written in the file is
+  // reported before the absence of something not written yet.
+  NameSet frames("frame (body or camera)");
+  std::vector<std::string> body_names;
+  if (const YamlNode* world = map.find("world")) {
+    const MapView w(*world, "world", {"bodies"});
+    if (const YamlNode* bodies = w.find("bodies")) {
+      const auto& items = read_list(*bodies, "world.bodies", "a list of bodies");
+      for (std::size_t i = 0; i < items.size(); ++i) {
+        const std::string path = index_path("world.bodies", i);
+        scene.bodies.push_back(read_body(items[i], path));
+        frames.add(scene.bodies.back().name, items[i].find("name")->value, child_path(path, "name"));
+        body_names.push_back(scene.bodies.back().name);
+      }
+    }
+  }
+
+  if (const YamlNode* targets = map.find("targets")) {
+    NameSet names("target");
+    const auto& items = read_list(*targets, "targets", "a list of targets");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string path = index_path("targets", i);
+      scene.targets.push_back(read_target(items[i], path, body_names));
+      names.add(scene.targets.back().name, items[i].find("name")->value, child_path(path, "name"));
+    }
+  }
+
+  std::vector<std::string> camera_names;
+  if (const YamlNode* cameras = map.find("cameras")) {
+    const auto& items = read_list(*cameras, "cameras", "a list of cameras");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string path = index_path("cameras", i);
+      scene.cameras.push_back(read_camera(items[i], path, i, scene.bodies, body_names));
+      frames.add(scene.cameras.back().name, items[i].find("name")->value, child_path(path, "name"));
+      camera_names.push_back(scene.cameras.back().name);
+    }
+  }
+
+  if (const YamlNode* sensors = map.find("sensors")) {
+    NameSet names("sensor");
+    const auto& items = read_list(*sensors, "sensors", "a list of sensors");
+    if (items.empty()) fail(sensors->mark, "sensors", "expected at least one sensor, got an empty list");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string path = index_path("sensors", i);
+      scene.sensors.push_back(read_sensor(items[i], path, camera_names));
+      names.add(scene.sensors.back().name, items[i].find("name")->value, child_path(path, "name"));
+    }
+  }
+
+  if (const YamlNode* controller = map.find("controller")) scene.controller = read_controller(*controller, "controller");
+  if (const YamlNode* timing = map.find("timing")) scene.timing = read_timing(*timing, "timing");
+  if (const YamlNode* stop = map.find("stop")) scene.stop = read_stop(*stop, "stop");
+  if (const YamlNode* output = map.find("output")) scene.output = read_output(*output, "output");
+
+  if (const YamlNode* dirs = map.find("plugin_path")) {
+    const auto& items = read_list(*dirs, "plugin_path", "a list of directories");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string path = index_path("plugin_path", i);
+      const std::string written = read_string(items[i], path);
+      const std::string dir = resolve_path(items[i], written);
+      if (!fs::is_directory(dir, ec))
+        fail(items[i].mark, path, "no directory '" + written + "' (looked for " + dir + ")");
+      scene.plugin_path.push_back(dir);
+    }
+  }
+
+  for (const char* required : {"targets", "sensors", "controller"}) map.require(required);
+  return scene;
+}
+
+}  // namespace
+
+Scene load_scene_from_string(const std::string& yaml, const std::string& virtual_path) {
+  return build_scene(detail::load_tree(yaml, virtual_path), virtual_path);
+}
+
+Scene load_scene(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw SceneError(SourceMark{path, 0, 0}, "", "cannot read the scene file: no such file");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream contents;
+  contents << in.rdbuf();
+  if (!in.good() && !in.eof()) throw SceneError(SourceMark{path, 0, 0}, "", "cannot read the scene file");
+  return load_scene_from_string(contents.str(), path);
+}
+
+}  // namespace servosim::scene
