@@ -1,0 +1,124 @@
+#include "servosim/loader/param_validation.hpp"
+
+#include <algorithm>
+#include <map>
+
+#include "servosim/abi_names.hpp"
+#include "servosim/loader/plugin_error.hpp"
+#include "servosim/sdk_params.hpp"
+
+namespace servosim::loader {
+
+namespace {
+
+// Levenshtein distance, for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string at(const scene::SourceMark& mark) {
+  const std::string m = format_mark(mark);
+  return m.empty() ? "" : m + ": ";
+}
+
+}  // namespace
+
+std::string format_mark(const scene::SourceMark& mark) {
+  std::string out = mark.file;
+  if (mark.line > 0) {
+    out += (out.empty() ? "" : ":") + std::to_string(mark.line);
+    if (mark.column > 0) out += ":" + std::to_string(mark.column);
+  }
+  return out;
+}
+
+const std::string* ParamSet::find(const std::string& key) const {
+  for (const Item& i : items_)
+    if (i.key == key) return &i.value;
+  return nullptr;
+}
+
+std::vector<servosim_param> ParamSet::abi() const {
+  std::vector<servosim_param> out;
+  out.reserve(items_.size());
+  for (const Item& i : items_) out.push_back(servosim_param{i.key.c_str(), i.value.c_str()});
+  return out;
+}
+
+void ParamSet::add(std::string key, std::string value, bool given) {
+  items_.push_back(Item{std::move(key), std::move(value), given});
+}
+
+ParamSet validate_params(const Plugin& plugin, const std::vector<scene::PluginParam>& given, const ParamOwner& owner) {
+  std::vector<std::string> errors;
+  const std::string of_plugin = "plugin '" + plugin.name + "'";
+
+  std::string takes;
+  for (const ParamInfo& p : plugin.params) takes += (takes.empty() ? "" : ", ") + p.name;
+
+  std::map<std::string, const scene::PluginParam*> by_key;
+  for (const scene::PluginParam& g : given) {
+    const std::string field = owner.field + ".params." + g.key;
+    const ParamInfo* spec = plugin.find_param(g.key);
+    if (!spec) {
+      // An unknown key is marked at the key, as the scene loader marks its own.
+      const scene::SourceMark& where = g.key_mark.line > 0 ? g.key_mark : g.mark;
+      std::string message = at(where) + field + ": unknown parameter of " + of_plugin;
+      message += takes.empty() ? "; it takes none" : "; it takes: " + takes;
+      const ParamInfo* best = nullptr;
+      std::size_t best_distance = 3;  // suggest only close names
+      for (const ParamInfo& p : plugin.params) {
+        const std::size_t d = edit_distance(g.key, p.name);
+        if (d < best_distance) {
+          best = &p;
+          best_distance = d;
+        }
+      }
+      if (best) message += " (did you mean '" + best->name + "'?)";
+      errors.push_back(message);
+      continue;
+    }
+    if (const auto [it, inserted] = by_key.emplace(g.key, &g); !inserted) {
+      const std::string first = format_mark(it->second->mark);
+      errors.push_back(at(g.mark) + field + ": given twice" + (first.empty() ? "" : " (first at " + first + ")"));
+      continue;
+    }
+    if (!sdk::is_valid_value(spec->type, g.value))
+      errors.push_back(at(g.mark) + field + ": expected " + sdk::expected_form(spec->type) + ", got '" + g.value +
+                       "' (" + of_plugin + ")");
+  }
+
+  ParamSet set;
+  for (const ParamInfo& p : plugin.params) {
+    if (const auto it = by_key.find(p.name); it != by_key.end()) {
+      set.add(p.name, it->second->value, true);
+    } else if (p.default_value) {
+      set.add(p.name, *p.default_value, false);
+    } else {
+      errors.push_back(at(owner.mark) + owner.field +
+                       (owner.description.empty() ? "" : " (" + owner.description + ")") +
+                       ": missing required parameter '" + p.name + "' (" + sdk::param_type_name(p.type) +
+                       (p.doc.empty() ? "" : ": " + p.doc) + ") of " + of_plugin);
+    }
+  }
+
+  if (!errors.empty()) {
+    std::string message;
+    for (const std::string& e : errors) message += (message.empty() ? "" : "\n") + e;
+    throw PluginError(message);
+  }
+  return set;
+}
+
+}  // namespace servosim::loader

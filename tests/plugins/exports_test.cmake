@@ -1,0 +1,17 @@
+# cmake -DLIBRARY=<plugin.so> -P exports_test.cmake
+# Fails unless servosim_plugin_entry is the library's only exported symbol.
+find_program(NM nm REQUIRED)
+execute_process(COMMAND ${NM} -D --defined-only ${LIBRARY} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "nm failed on ${LIBRARY}")
+endif()
+string(REGEX MATCHALL "[^\n]+" lines "${out}")
+set(exported "")
+foreach(line IN LISTS lines)
+  string(REGEX REPLACE "^[0-9a-fA-F]* *[A-Za-z] +" "" symbol "${line}")
+  list(APPEND exported ${symbol})
+endforeach()
+if(NOT exported STREQUAL "servosim_plugin_entry")
+  message(FATAL_ERROR "${LIBRARY} exports [${exported}], expected only servosim_plugin_entry")
+endif()
+message(STATUS "${LIBRARY}: exports only servosim_plugin_entry")
