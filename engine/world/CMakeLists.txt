@@ -1,0 +1,10 @@
+find_package(PkgConfig REQUIRED)
+# Debian's double-precision Bullet (defines BT_USE_DOUBLE_PRECISION).
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+find_package(assimp REQUIRED)
+
+add_library(servosim_world src/world.cpp)
+add_library(servosim::world ALIAS servosim_world)
+target_include_directories(servosim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(servosim_world PUBLIC servosim_scene servosim_math PRIVATE PkgConfig::BULLET assimp::assimp)
+servosim_defaults(servosim_world)
