@@ -1,0 +1,21 @@
+# engine/output: what a run writes (log.csv, summary.json, PNG plots).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_library(servosim_output
+  src/run_log.cpp
+  src/log_columns.cpp
+  src/summary.cpp
+  src/plots.cpp
+  src/plplot_stream.cpp
+)
+add_library(servosim::output ALIAS servosim_output)
+target_include_directories(servosim_output PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(servosim_output
+  PUBLIC servosim_math
+  PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
+target_compile_features(servosim_output PUBLIC cxx_std_17)
+servosim_defaults(servosim_output)

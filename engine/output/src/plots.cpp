@@ -1,0 +1,705 @@
+#include "servosim/output/plots.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+#include <system_error>
+
+#include <plplot.h>
+
+#include "plplot_stream.hpp"
+
+namespace servosim::output {
+
+using detail::PlotStream;
+
+ImagePoint image_point_from_features(std::string label, const std::string& x_name, const std::string& y_name) {
+  ImagePoint p;
+  p.label = std::move(label);
+  p.x_column = columns::s(x_name);
+  p.y_column = columns::s(y_name);
+  p.x_desired_column = columns::s_star(x_name);
+  p.y_desired_column = columns::s_star(y_name);
+  return p;
+}
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Markers (UTF-8, drawn by pango through the cairo driver).
+constexpr const char* kInitialMark = "●";
+constexpr const char* kDesiredMark = "✚";
+constexpr const char* kEndMark = "■";
+
+// --------------------------------------------------------------- data --
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  void add(const std::vector<double>& vs) {
+    for (double v : vs) add(v);
+  }
+  void add(const Range& r) {
+    add(r.lo);
+    add(r.hi);
+  }
+  bool valid() const { return lo <= hi; }
+  double span() const { return hi - lo; }
+};
+
+// A range with margins, never empty or of zero width.
+Range padded(Range r, double fraction = 0.05) {
+  if (!r.valid()) return Range{-1.0, 1.0};
+  double span = r.span();
+  if (span <= 1e-12 * std::max(1.0, std::abs(r.lo))) {
+    const double half = std::max(std::abs(r.lo) * 0.1, 1e-3);
+    return Range{r.lo - half, r.hi + half};
+  }
+  return Range{r.lo - fraction * span, r.hi + fraction * span};
+}
+
+// Text for PLplot: '#' starts an escape there.
+std::string plain(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    out += c;
+    if (c == '#') out += '#';
+  }
+  return out;
+}
+
+std::string titled(const PlotSpec& spec, const std::string& what) {
+  return spec.title.empty() ? what : plain(spec.title) + ": " + what;
+}
+
+void require_column(const RunLog& log, const std::string& name, const char* plot, const char* field) {
+  if (!log.has(name))
+    throw std::invalid_argument(std::string("write_plots: ") + plot + ": the log has no column '" + name +
+                                "' (PlotSpec::" + field + ")");
+}
+
+// ------------------------------------------------------------- drawing --
+
+void color(int index) { plcol0(index); }
+
+// Draws y(x) as lines, broken where a value is not finite.
+void draw_series(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t n = std::min(x.size(), y.size());
+  std::size_t i = 0;
+  while (i < n) {
+    while (i < n && !(std::isfinite(x[i]) && std::isfinite(y[i]))) ++i;
+    const std::size_t start = i;
+    while (i < n && std::isfinite(x[i]) && std::isfinite(y[i])) ++i;
+    const auto count = static_cast<PLINT>(i - start);
+    if (count >= 2)
+      plline(count, x.data() + start, y.data() + start);
+    else if (count == 1)
+      plstring(1, x.data() + start, y.data() + start, "·");
+  }
+}
+
+// Long runs: thinning keeps what a pixel can show and costs PLplot and cairo
+// far less than drawing every sample.
+
+// Time series: per x bucket (about a pixel column), the first, smallest,
+// largest and last samples, in their order, so the drawn envelope is the same.
+// Non-finite samples stay as breaks.
+void thin_series(std::vector<double>& x, std::vector<double>& y, int buckets, double x_lo, double x_hi) {
+  const std::size_t n = std::min(x.size(), y.size());
+  if (n <= static_cast<std::size_t>(4 * buckets) || !(x_hi > x_lo)) return;
+  auto bucket = [&](double v) { return static_cast<long>(std::floor((v - x_lo) / (x_hi - x_lo) * buckets)); };
+  auto finite = [&](std::size_t i) { return std::isfinite(x[i]) && std::isfinite(y[i]); };
+  std::vector<double> tx, ty;
+  std::size_t i = 0;
+  while (i < n) {
+    if (!finite(i)) {
+      if (tx.empty() || std::isfinite(tx.back())) {
+        tx.push_back(kNaN);
+        ty.push_back(kNaN);
+      }
+      ++i;
+      continue;
+    }
+    const long b = bucket(x[i]);
+    std::size_t lo = i, hi = i, j = i;
+    for (; j < n && finite(j) && bucket(x[j]) == b; ++j) {
+      if (y[j] < y[lo]) lo = j;
+      if (y[j] > y[hi]) hi = j;
+    }
+    std::size_t keep[4] = {i, lo, hi, j - 1};
+    std::sort(keep, keep + 4);
+    for (int k = 0; k < 4; ++k)
+      if (k == 0 || keep[k] != keep[k - 1]) {
+        tx.push_back(x[keep[k]]);
+        ty.push_back(y[keep[k]]);
+      }
+    i = j;
+  }
+  x.swap(tx);
+  y.swap(ty);
+}
+
+// Paths: drops points within `tol` (per axis, in the axis' units scaled by
+// `scale`) of the last kept one; keeps the ends of every finite run.
+void thin_path(std::vector<std::vector<double>*> axes, const std::vector<double>& tol) {
+  const std::size_t n = axes[0]->size();
+  if (n < 2000) return;
+  auto finite = [&](std::size_t i) {
+    for (auto* a : axes)
+      if (!std::isfinite((*a)[i])) return false;
+    return true;
+  };
+  std::vector<std::vector<double>> out(axes.size());
+  std::size_t last = n;  // last kept index of the current run, n: none
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool ok = finite(i);
+    const bool run_end = ok && (i + 1 == n || !finite(i + 1));
+    bool keep = !ok || last == n || run_end;
+    if (!keep)
+      for (std::size_t k = 0; k < axes.size(); ++k)
+        if (std::abs((*axes[k])[i] - (*axes[k])[last]) > tol[k]) keep = true;
+    if (!keep) continue;
+    for (std::size_t k = 0; k < axes.size(); ++k) out[k].push_back((*axes[k])[i]);
+    last = ok ? i : n;
+  }
+  for (std::size_t k = 0; k < axes.size(); ++k) axes[k]->swap(out[k]);
+}
+
+// Pixel columns of the time plots' viewport.
+int plot_columns(const PlotSpec& spec, double viewport_fraction) {
+  return std::max(50, static_cast<int>(spec.width_px * viewport_fraction));
+}
+
+void mark(double x, double y, const char* symbol, double scale = 1.0) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return;
+  plschr(0.0, scale);
+  plstring(1, &x, &y, symbol);
+  plschr(0.0, 1.0);
+}
+
+// Page layout shared by the 2-D plots: a viewport leaving room on the right
+// for the legend.
+constexpr double kVpLeft = 0.10, kVpRight = 0.80, kVpBottom = 0.11, kVpTop = 0.90;
+
+void start_page() {
+  pladv(0);
+  plschr(0.0, 1.0);
+}
+
+void title(const std::string& text) {
+  color(detail::kForeground);
+  plschr(0.0, 1.25);
+  plmtex("t", 2.0, 0.5, 0.5, text.c_str());
+  plschr(0.0, 1.0);
+}
+
+// Grid in light gray, then the frame, ticks and labels in black.
+void axes(const char* xopt, const char* yopt, const std::string& xlabel, const std::string& ylabel) {
+  color(detail::kGrid);
+  pllsty(1);
+  plwidth(1.0);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  color(detail::kForeground);
+  plbox(xopt, 0.0, 0, yopt, 0.0, 0);
+  plmtex("b", 3.0, 0.5, 0.5, xlabel.c_str());
+  plmtex("l", 5.0, 0.5, 0.5, ylabel.c_str());
+  plwidth(1.5);
+}
+
+struct LegendEntry {
+  std::string text;
+  int color = detail::kForeground;
+  bool line = true;
+  int line_style = 1;
+  const char* symbol = nullptr;  // drawn instead of / on the line
+  double symbol_scale = 1.0;
+};
+
+void legend(const std::vector<LegendEntry>& entries, PLINT position, double x = 0.0, double y = 0.0,
+            int columns = 1) {
+  if (entries.empty()) return;
+  const auto n = static_cast<PLINT>(entries.size());
+  std::vector<PLINT> opt(n), text_colors(n), line_colors(n), line_styles(n), symbol_colors(n), symbol_numbers(n);
+  std::vector<PLFLT> line_widths(n), symbol_scales(n);
+  std::vector<const char*> texts(n), symbols(n);
+  for (PLINT i = 0; i < n; ++i) {
+    const LegendEntry& e = entries[i];
+    opt[i] = (e.line ? PL_LEGEND_LINE : 0) | (e.symbol ? PL_LEGEND_SYMBOL : 0);
+    if (opt[i] == 0) opt[i] = PL_LEGEND_NONE;
+    text_colors[i] = detail::kForeground;
+    texts[i] = e.text.c_str();
+    line_colors[i] = e.color;
+    line_styles[i] = e.line_style;
+    line_widths[i] = 2.0;
+    symbol_colors[i] = e.color;
+    symbol_scales[i] = e.symbol_scale;
+    symbol_numbers[i] = 1;
+    symbols[i] = e.symbol ? e.symbol : "";
+  }
+  const PLINT rows = (n + columns - 1) / columns;
+  PLFLT width = 0, height = 0;
+  pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, x, y, 0.06,
+           detail::kBackground, detail::kMuted, 1, rows, columns, n, opt.data(), 0.8, 0.9, 2.2, 0.0,
+           text_colors.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, line_colors.data(),
+           line_styles.data(), line_widths.data(), symbol_colors.data(), symbol_scales.data(),
+           symbol_numbers.data(), symbols.data());
+}
+
+const PLINT kOutsideRight = PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT;
+
+// --------------------------------------------------------------- plots --
+
+void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const std::string& path) {
+  struct Track {
+    std::vector<double> x, y, xd, yd;
+    double x_star = kNaN, y_star = kNaN;
+    bool desired_moves = false;
+  };
+  std::vector<Track> tracks;
+  Range xr, yr;
+  for (const ImagePoint& p : spec.image_points) {
+    Track t;
+    t.x = log.column(p.x_column);
+    t.y = log.column(p.y_column);
+    if (!p.x_desired_column.empty()) {
+      t.xd = log.column(p.x_desired_column);
+      t.yd = log.column(p.y_desired_column);
+      t.x_star = t.xd.back();
+      t.y_star = t.yd.back();
+      Range dx, dy;
+      dx.add(t.xd);
+      dy.add(t.yd);
+      const double scale = std::max({1e-12, xr.valid() ? xr.span() : 0.0, std::abs(t.x_star)});
+      t.desired_moves = (dx.valid() && dx.span() > 1e-9 * scale) || (dy.valid() && dy.span() > 1e-9 * scale);
+      xr.add(t.xd);
+      yr.add(t.yd);
+    } else {
+      t.x_star = p.x_desired;
+      t.y_star = p.y_desired;
+      xr.add(t.x_star);
+      yr.add(t.y_star);
+    }
+    xr.add(t.x);
+    yr.add(t.y);
+    tracks.push_back(std::move(t));
+  }
+  if (spec.image_area) {
+    xr.add(spec.image_area->x_min);
+    xr.add(spec.image_area->x_max);
+    yr.add(spec.image_area->y_min);
+    yr.add(spec.image_area->y_max);
+  }
+  // Equal scales on both axes, as in an image.
+  Range xw = padded(xr, 0.06), yw = padded(yr, 0.06);
+  const double half = 0.5 * std::max(xw.span(), yw.span());
+  if (xw.span() < yw.span() * 0.25) {  // a degenerate shape: widen the narrow side
+    const double c = 0.5 * (xw.lo + xw.hi);
+    xw = Range{c - half * 0.25, c + half * 0.25};
+  }
+  if (yw.span() < xw.span() * 0.25) {
+    const double c = 0.5 * (yw.lo + yw.hi);
+    yw = Range{c - half * 0.25, c + half * 0.25};
+  }
+
+  // A quarter of a pixel, in data units (the viewport spans at least 70% of the page's smaller side).
+  const double tol = 0.25 * std::max(xw.span(), yw.span()) / (0.7 * std::min(spec.width_px, spec.height_px));
+  for (Track& t : tracks) {
+    thin_path({&t.x, &t.y}, {tol, tol});
+    if (!t.xd.empty()) thin_path({&t.xd, &t.yd}, {tol, tol});
+  }
+
+  PlotStream stream(path, spec.width_px, spec.height_px);
+  start_page();
+  plvpas(kVpLeft, kVpRight, kVpBottom, kVpTop, yw.span() / xw.span());
+  plwind(xw.lo, xw.hi, yw.hi, yw.lo);  // y grows downwards
+  const std::string unit = spec.image_pixels ? "(px)" : "(normalized)";
+  axes("bcnst", "bcnstv", (spec.image_pixels ? "u " : "x ") + unit, (spec.image_pixels ? "v " : "y ") + unit);
+
+  if (spec.image_area) {
+    const ImageArea& a = *spec.image_area;
+    const PLFLT fx[5] = {a.x_min, a.x_max, a.x_max, a.x_min, a.x_min};
+    const PLFLT fy[5] = {a.y_min, a.y_min, a.y_max, a.y_max, a.y_min};
+    color(detail::kMuted);
+    plwidth(2.0);
+    plline(5, fx, fy);
+  }
+
+  std::vector<LegendEntry> entries;
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    const Track& t = tracks[i];
+    const int c = PlotStream::series(static_cast<int>(i));
+    if (t.desired_moves) {
+      color(c);
+      pllsty(2);
+      plwidth(1.0);
+      draw_series(t.xd, t.yd);
+      pllsty(1);
+    }
+    color(c);
+    plwidth(2.5);
+    draw_series(t.x, t.y);
+    const std::string& label = spec.image_points[i].label;
+    const bool number = !label.empty() && label.find_first_not_of("0123456789") == std::string::npos;
+    entries.push_back({label.empty() ? "point " + std::to_string(i + 1) : number ? "point " + label : plain(label), c});
+  }
+  // Marks on top of every line.
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    const Track& t = tracks[i];
+    const int c = PlotStream::series(static_cast<int>(i));
+    // first finite position
+    for (std::size_t k = 0; k < t.x.size(); ++k) {
+      if (std::isfinite(t.x[k]) && std::isfinite(t.y[k])) {
+        color(c);
+        mark(t.x[k], t.y[k], kInitialMark, 1.3);
+        const std::string& label = spec.image_points[i].label;
+        if (!label.empty()) {
+          color(detail::kForeground);
+          // Offset the label by a fraction of the window, up and to the right.
+          const double dx = 0.018 * xw.span(), dy = 0.018 * yw.span();
+          plptex(t.x[k] + dx, t.y[k] - dy, 1.0, 0.0, 0.0, plain(label).c_str());
+        }
+        break;
+      }
+    }
+    color(detail::kForeground);
+    mark(t.x_star, t.y_star, kDesiredMark, 1.2);
+  }
+  entries.push_back({"initial", detail::kMuted, false, 1, kInitialMark, 1.3});
+  entries.push_back({"desired", detail::kForeground, false, 1, kDesiredMark, 1.2});
+  legend(entries, kOutsideRight, 0.02, 0.0);
+  title(titled(spec, "image trajectories"));
+  stream.commit();
+}
+
+void plot_velocity(const RunLog& log, const PlotSpec& spec, const std::string& path) {
+  const std::vector<double> x = log.column(spec.abscissa_column);
+  const double v_scale = spec.chapter_units ? 100.0 : 1.0;
+  const double w_scale = spec.chapter_units ? 180.0 / kPi : 1.0;
+  std::vector<std::vector<double>> ys;
+  Range xr, yr;
+  xr.add(x);
+  for (int k = 0; k < 6; ++k) {
+    std::vector<double> y = log.column(spec.twist_columns[k]);
+    const double scale = k < 3 ? v_scale : w_scale;
+    for (double& v : y) v *= scale;
+    yr.add(y);
+    ys.push_back(std::move(y));
+  }
+  yr.add(0.0);
+  const Range xw = padded(xr, 0.0), yw = padded(yr, 0.05);
+
+  PlotStream stream(path, spec.width_px, spec.height_px);
+  start_page();
+  plvpor(kVpLeft, kVpRight, kVpBottom, kVpTop);
+  plwind(xw.lo, xw.hi, yw.lo, yw.hi);
+  axes("bcnst", "bcnstv", plain(spec.abscissa_label),
+       spec.chapter_units ? "v (cm/s),  #gw (deg/s)" : "v (m/s),  #gw (rad/s)");
+  color(detail::kMuted);
+  plwidth(1.0);
+  const PLFLT zx[2] = {xw.lo, xw.hi}, zy[2] = {0.0, 0.0};
+  plline(2, zx, zy);
+
+  static const char* const kNames[6] = {"v#dx#u", "v#dy#u", "v#dz#u", "#gw#dx#u", "#gw#dy#u", "#gw#dz#u"};
+  std::vector<LegendEntry> entries;
+  for (int k = 0; k < 6; ++k) {
+    const int c = PlotStream::series(k);
+    color(c);
+    plwidth(2.5);
+    std::vector<double> xs = x;
+    thin_series(xs, ys[k], plot_columns(spec, kVpRight - kVpLeft), xw.lo, xw.hi);
+    draw_series(xs, ys[k]);
+    entries.push_back({kNames[k], c});
+  }
+  pllsty(1);
+  legend(entries, kOutsideRight, 0.02, 0.0);
+  title(titled(spec, spec.chapter_units ? "camera velocity (cm/s, deg/s)" : "camera velocity (m/s, rad/s)"));
+  stream.commit();
+}
+
+void plot_error(const RunLog& log, const PlotSpec& spec, const std::string& path) {
+  const std::vector<double> x = log.column(spec.abscissa_column);
+  std::vector<double> y = log.column(spec.error_column);
+  Range xr, yr;
+  xr.add(x);
+  for (double& v : y) {
+    v = (std::isfinite(v) && v > 0.0) ? std::log10(v) : kNaN;
+    yr.add(v);
+  }
+  const bool any = yr.valid();
+  Range yw;
+  if (any) {
+    yw = Range{std::floor(yr.lo), std::ceil(yr.hi)};
+    if (yw.hi - yw.lo < 1.0) yw.hi = yw.lo + 1.0;
+  } else {
+    yw = Range{-1.0, 1.0};
+  }
+  const Range xw = padded(xr, 0.0);
+
+  PlotStream stream(path, spec.width_px, spec.height_px);
+  start_page();
+  plvpor(kVpLeft, kVpRight + 0.08, kVpBottom, kVpTop);
+  plwind(xw.lo, xw.hi, yw.lo, yw.hi);
+  // PLplot ticks a log axis at every decade; label at most ~8 of them.
+  const int decades = static_cast<int>(std::lround(yw.hi - yw.lo));
+  const int every = std::max(1, (decades + 7) / 8);
+  color(detail::kGrid);
+  plwidth(1.0);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  color(detail::kForeground);
+  plbox("bcnst", 0.0, 0, "bcstl", 0.0, 0);
+  for (int d = static_cast<int>(yw.lo); d <= static_cast<int>(yw.hi); ++d) {
+    if (d % every != 0) continue;
+    const std::string label = d == 0 ? "1" : "10#u" + std::to_string(d) + "#d";
+    plmtex("lv", 0.7, (d - yw.lo) / (yw.hi - yw.lo), 1.0, label.c_str());
+  }
+  plmtex("b", 3.0, 0.5, 0.5, plain(spec.abscissa_label).c_str());
+  plmtex("l", 5.0, 0.5, 0.5, plain(spec.error_label).c_str());
+  if (any) {
+    color(PlotStream::series(0));
+    plwidth(2.5);
+    std::vector<double> xs = x;
+    thin_series(xs, y, plot_columns(spec, kVpRight + 0.08 - kVpLeft), xw.lo, xw.hi);
+    draw_series(xs, y);
+  } else {
+    color(detail::kMuted);
+    plptex(0.5 * (xw.lo + xw.hi), 0.0, 1.0, 0.0, 0.5, "no positive value to plot");
+  }
+  title(titled(spec, "error norm (log scale)"));
+  stream.commit();
+}
+
+void plot_camera_trajectory(const RunLog& log, const PlotSpec& spec, const std::string& path) {
+  const std::vector<double> wx = log.column(spec.camera_position_columns[0]);
+  const std::vector<double> wy = log.column(spec.camera_position_columns[1]);
+  const std::vector<double> wz = log.column(spec.camera_position_columns[2]);
+  const Pose rMw = spec.wMr.inverse();
+  const std::size_t n = wx.size();
+  std::vector<double> x(n), y(n), z(n);
+  Range xr, yr, zr;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vector3 p = rMw * Vector3(wx[i], wy[i], wz[i]) * 100.0;  // cm
+    x[i] = p.x();
+    y[i] = p.y();
+    z[i] = p.z();
+    xr.add(x[i]);
+    yr.add(y[i]);
+    zr.add(z[i]);
+  }
+  // A cube: the same scale on the three axes, so the path keeps its shape.
+  double side = 0.0;
+  for (const Range* r : {&xr, &yr, &zr})
+    if (r->valid()) side = std::max(side, r->span());
+  side = side > 0.0 ? side * 1.1 : 1.0;
+  auto cube = [side](const Range& r) {
+    const double c = r.valid() ? 0.5 * (r.lo + r.hi) : 0.0;
+    return Range{c - 0.5 * side, c + 0.5 * side};
+  };
+  const Range xw = cube(xr), yw = cube(yr), zw = cube(zr);
+  {
+    const double tol = side / 4000.0;
+    thin_path({&x, &y, &z}, {tol, tol, tol});
+  }
+  const std::size_t n_drawn = x.size();
+
+  PlotStream stream(path, spec.width_px, spec.height_px);
+  start_page();
+  plvpor(0.0, 0.86, 0.0, 0.92);  // room at the bottom right for the legend
+  plwind(-0.95, 0.95, -0.72, 1.12);
+  plw3d(1.0, 1.0, 1.0, xw.lo, xw.hi, yw.lo, yw.hi, zw.lo, zw.hi, 28.0, 38.0);
+  color(detail::kForeground);
+  plwidth(1.0);
+  plschr(0.0, 0.85);
+  const std::string f = plain(spec.frame_name);
+  const std::string xl = "x (cm)", yl = "y (cm)", zl = "z (cm)";
+  plbox3("bnstu", xl.c_str(), 0.0, 0, "bnstu", yl.c_str(), 0.0, 0, "bnstu", zl.c_str(), 0.0, 0);
+  plschr(0.0, 1.0);
+
+  // Draws a 3-D polyline, broken where a coordinate is not finite.
+  auto line3 = [n = n_drawn](const std::vector<double>& px, const std::vector<double>& py,
+                             const std::vector<double>& pz) {
+    for (std::size_t i = 0, start = 0; i <= n; ++i) {
+      const bool ok = i < n && std::isfinite(px[i]) && std::isfinite(py[i]) && std::isfinite(pz[i]);
+      if (ok) continue;
+      if (i - start >= 2)
+        plline3(static_cast<PLINT>(i - start), px.data() + start, py.data() + start, pz.data() + start);
+      start = i + 1;
+    }
+  };
+  // The floor z = zmin with its outline and the path's shadow, to read depth.
+  {
+    const PLFLT fx[5] = {xw.lo, xw.hi, xw.hi, xw.lo, xw.lo};
+    const PLFLT fy[5] = {yw.lo, yw.lo, yw.hi, yw.hi, yw.lo};
+    const PLFLT fz[5] = {zw.lo, zw.lo, zw.lo, zw.lo, zw.lo};
+    color(detail::kGrid);
+    plwidth(1.0);
+    plline3(5, fx, fy, fz);
+  }
+  const std::vector<double> floor_z(n_drawn, zw.lo);
+  color(detail::kMuted);
+  plwidth(1.0);
+  pllsty(2);
+  line3(x, y, floor_z);
+  pllsty(1);
+  // Start and end: the first and last finite positions, with drop lines to the floor.
+  std::size_t first = n_drawn, last = n_drawn;
+  for (std::size_t i = 0; i < n_drawn; ++i)
+    if (std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(z[i])) {
+      if (first == n_drawn) first = i;
+      last = i;
+    }
+  if (first < n_drawn) {
+    color(detail::kGrid);
+    for (const std::size_t i : {first, last}) {
+      const PLFLT dx[2] = {x[i], x[i]}, dy[2] = {y[i], y[i]}, dz[2] = {z[i], zw.lo};
+      plline3(2, dx, dy, dz);
+    }
+  }
+  color(PlotStream::series(0));
+  plwidth(2.5);
+  line3(x, y, z);
+  if (first < n_drawn) {
+    plschr(0.0, 1.4);
+    color(PlotStream::series(2));
+    plstring3(1, &x[first], &y[first], &z[first], kInitialMark);
+    color(PlotStream::series(3));
+    plstring3(1, &x[last], &y[last], &z[last], kEndMark);
+    plschr(0.0, 1.0);
+  }
+  std::vector<LegendEntry> entries = {
+      {"camera origin", PlotStream::series(0)},
+      {"start", PlotStream::series(2), false, 1, kInitialMark, 1.4},
+      {"end", PlotStream::series(3), false, 1, kEndMark, 1.4},
+      {"shadow on the floor", detail::kMuted, true, 2},
+  };
+  // Bottom right: below the view of the box, where the path never goes.
+  legend(entries, PL_POSITION_RIGHT | PL_POSITION_BOTTOM | PL_POSITION_INSIDE | PL_POSITION_SUBPAGE, 0.02, 0.02);
+  plvpor(0.0, 1.0, 0.0, 0.92);  // the title centred on the page, not on the narrowed box
+  title(titled(spec, "camera trajectory in frame " + f + " (cm)"));
+  stream.commit();
+}
+
+std::vector<std::string> feature_columns(const RunLog& log, const PlotSpec& spec) {
+  if (!spec.feature_columns.empty()) return spec.feature_columns;
+  std::vector<std::string> out;
+  for (const Column& c : log.columns())
+    if (c.name.rfind("s_", 0) == 0) out.push_back(c.name);
+  return out;
+}
+
+void plot_features(const RunLog& log, const PlotSpec& spec, const std::vector<std::string>& names,
+                   const std::string& path) {
+  const std::vector<double> x = log.column(spec.abscissa_column);
+  std::vector<std::vector<double>> ys;
+  Range xr, yr;
+  xr.add(x);
+  for (const std::string& name : names) {
+    ys.push_back(log.column(name));
+    yr.add(ys.back());
+  }
+  const Range xw = padded(xr, 0.0), yw = padded(yr, 0.05);
+
+  PlotStream stream(path, spec.width_px, spec.height_px);
+  start_page();
+  plvpor(kVpLeft, kVpRight, kVpBottom, kVpTop);
+  plwind(xw.lo, xw.hi, yw.lo, yw.hi);
+  axes("bcnst", "bcnstv", plain(spec.abscissa_label), "s#di#u");
+  std::vector<LegendEntry> entries;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const int c = PlotStream::series(static_cast<int>(k));
+    // Past the palette, lines change style too.
+    const int style = 1 + static_cast<int>(k / detail::kNumSeries) % 8;
+    color(c);
+    pllsty(style);
+    plwidth(2.5);
+    std::vector<double> xs = x;
+    thin_series(xs, ys[k], plot_columns(spec, kVpRight - kVpLeft), xw.lo, xw.hi);
+    draw_series(xs, ys[k]);
+    const std::string& name = names[k];
+    entries.push_back({plain(name.rfind("s_", 0) == 0 ? name.substr(2) : name), c, true, style});
+  }
+  pllsty(1);
+  const int cols = static_cast<int>((names.size() + 23) / 24);
+  legend(entries, kOutsideRight, 0.02, 0.0, cols);
+  title(titled(spec, "features"));
+  stream.commit();
+}
+
+}  // namespace
+
+std::vector<std::string> write_plots(const RunLog& log, const PlotSpec& spec, const std::string& dir) {
+  if (log.empty()) throw std::invalid_argument("write_plots: the log has no rows");
+
+  // Check every column first: nothing is drawn for a bad spec.
+  const bool want_image = spec.image_trajectories && !spec.image_points.empty();
+  const bool timed = spec.velocity || spec.error || spec.features;
+  if (timed) require_column(log, spec.abscissa_column, "time plots", "abscissa_column");
+  if (want_image) {
+    for (const ImagePoint& p : spec.image_points) {
+      require_column(log, p.x_column, "image_trajectories", "image_points[].x_column");
+      require_column(log, p.y_column, "image_trajectories", "image_points[].y_column");
+      if (p.x_desired_column.empty() != p.y_desired_column.empty())
+        throw std::invalid_argument("write_plots: image_trajectories: point '" + p.label +
+                                    "' names one desired column of two");
+      if (!p.x_desired_column.empty()) {
+        require_column(log, p.x_desired_column, "image_trajectories", "image_points[].x_desired_column");
+        require_column(log, p.y_desired_column, "image_trajectories", "image_points[].y_desired_column");
+      }
+    }
+    if (spec.image_area && !(spec.image_area->x_min < spec.image_area->x_max &&
+                             spec.image_area->y_min < spec.image_area->y_max))
+      throw std::invalid_argument("write_plots: image_trajectories: image_area must have min < max on both axes");
+  }
+  if (spec.velocity)
+    for (const std::string& c : spec.twist_columns) require_column(log, c, "velocity", "twist_columns");
+  if (spec.error) require_column(log, spec.error_column, "error", "error_column");
+  if (spec.camera_trajectory)
+    for (const std::string& c : spec.camera_position_columns)
+      require_column(log, c, "camera_trajectory", "camera_position_columns");
+  std::vector<std::string> features;
+  if (spec.features) {
+    features = feature_columns(log, spec);
+    if (features.empty())
+      throw std::invalid_argument(
+          "write_plots: features: the log has no s_* column; name PlotSpec::feature_columns or set features = false");
+    for (const std::string& c : features) require_column(log, c, "features", "feature_columns");
+  }
+
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("write_plots: cannot create directory '" + dir + "': " + ec.message());
+  const std::filesystem::path base(dir);
+  std::vector<std::string> written;
+  auto target = [&](const char* name) { return (base / name).string(); };
+
+  if (want_image) {
+    plot_image_trajectories(log, spec, target(plot_files::image_trajectories));
+    written.push_back(target(plot_files::image_trajectories));
+  }
+  if (spec.velocity) {
+    plot_velocity(log, spec, target(plot_files::velocity));
+    written.push_back(target(plot_files::velocity));
+  }
+  if (spec.error) {
+    plot_error(log, spec, target(plot_files::error));
+    written.push_back(target(plot_files::error));
+  }
+  if (spec.camera_trajectory) {
+    plot_camera_trajectory(log, spec, target(plot_files::camera_trajectory));
+    written.push_back(target(plot_files::camera_trajectory));
+  }
+  if (spec.features) {
+    plot_features(log, spec, features, target(plot_files::features));
+    written.push_back(target(plot_files::features));
+  }
+  return written;
+}
+
+}  // namespace servosim::output

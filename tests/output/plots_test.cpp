@@ -1,0 +1,317 @@
+#include "servosim/output/plots.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <Eigen/SVD>
+
+#include "servosim/math/se3.hpp"
+#include "servosim/output/log_columns.hpp"
+
+#ifdef SERVOSIM_TEST_HAVE_OPENCV
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#endif
+
+namespace servosim::output {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path test_dir(const std::string& name) {
+  const fs::path dir = fs::path(SERVOSIM_OUTPUT_TEST_DIR) / "plots_test" / name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A four-point IBVS run with the exact interaction matrix [6.11] and
+// C = L^+, as in the chapter's Figure 6.16 set-up: a square of side 0.2 m,
+// the desired camera 0.5 m in front of it, the initial camera rotated and
+// shifted. Logged with the standard columns.
+RunLog ibvs_run(const Vector3& start_theta_u_deg, const Vector3& start_t, int iterations = 300) {
+  const double lambda = 0.1, dt = 1.0;  // per iteration, as the chapter's plots
+  const std::vector<Vector3> oP = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}};
+  // World = object frame. The desired camera sits at z = 0.5, turned by pi
+  // about x so that its optical axis points at the square.
+  const Pose wMcd = pose_from_translation_theta_u(Vector3(0, 0, 0.5), Vector3(3.14159265358979323846, 0, 0));
+  const Pose wMc0 = wMcd * pose_from_translation_theta_u(start_t, start_theta_u_deg * (3.14159265358979323846 / 180));
+
+  auto project = [&](const Pose& wMc) {
+    const Pose cMw = inverse(wMc);
+    VectorX s(8);
+    for (int i = 0; i < 4; ++i) {
+      const Vector3 c = cMw * oP[i];
+      s(2 * i) = c.x() / c.z();
+      s(2 * i + 1) = c.y() / c.z();
+    }
+    return s;
+  };
+  auto interaction = [&](const Pose& wMc) {
+    const Pose cMw = inverse(wMc);
+    MatrixX L(8, 6);
+    for (int i = 0; i < 4; ++i) {
+      const Vector3 c = cMw * oP[i];
+      const double x = c.x() / c.z(), y = c.y() / c.z(), Z = c.z();
+      L.row(2 * i) << -1 / Z, 0, x / Z, x * y, -(1 + x * x), y;  // [6.11]
+      L.row(2 * i + 1) << 0, -1 / Z, y / Z, 1 + y * y, -x * y, -x;
+    }
+    return L;
+  };
+
+  std::vector<std::string> names;
+  for (int i = 1; i <= 4; ++i) {
+    names.push_back("x" + std::to_string(i));
+    names.push_back("y" + std::to_string(i));
+  }
+  RunLog log(standard_columns(names));
+  log.reserve(iterations);
+  const VectorX s_star = project(wMcd);
+  Pose wMc = wMc0;
+  for (int k = 0; k < iterations; ++k) {
+    const VectorX s = project(wMc);
+    const VectorX e = s - s_star;
+    const MatrixX L = interaction(wMc);
+    Eigen::JacobiSVD<MatrixX> svd(L, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Vector6 v = -lambda * svd.solve(e);  // [6.83] with C = L^+
+    double* row = log.append_row();
+    std::size_t c = 0;
+    row[c++] = k;
+    row[c++] = k * dt;
+    row[c++] = e.norm();
+    row[c++] = lambda;
+    for (int j = 0; j < 6; ++j) row[c++] = v(j);
+    for (int j = 0; j < 3; ++j) row[c++] = wMc.translation()(j);
+    const Eigen::AngleAxisd aa(wMc.rotation());
+    for (int j = 0; j < 3; ++j) row[c++] = aa.angle() * aa.axis()(j);
+    for (int i = 0; i < 8; ++i) {
+      row[c++] = s(i);
+      row[c++] = s_star(i);
+      row[c++] = e(i);
+    }
+    row[c++] = 6;
+    row[c++] = svd.singularValues()(0) / svd.singularValues()(5);
+    wMc = wMc * se3_exp(v * dt);
+  }
+  return log;
+}
+
+PlotSpec ibvs_spec(const Pose& wMcd) {
+  PlotSpec spec;
+  spec.title = "four points, C = L^+";
+  for (int i = 1; i <= 4; ++i)
+    spec.image_points.push_back(
+        image_point_from_features(std::to_string(i), "x" + std::to_string(i), "y" + std::to_string(i)));
+  spec.image_area = ImageArea{-0.4, 0.4, -0.3, 0.3};
+  spec.wMr = wMcd;
+  spec.frame_name = "c*";
+  return spec;
+}
+
+const Pose kWMcd = pose_from_translation_theta_u(Vector3(0, 0, 0.5), Vector3(3.14159265358979323846, 0, 0));
+
+struct PngInfo {
+  bool signature = false;
+  std::uint32_t width = 0, height = 0;
+};
+
+PngInfo png_info(const std::string& bytes) {
+  PngInfo info;
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() < 33) return info;
+  info.signature = std::equal(kSig, kSig + 8, reinterpret_cast<const unsigned char*>(bytes.data()));
+  if (bytes.compare(12, 4, "IHDR") != 0) return info;
+  auto be32 = [&](std::size_t at) {
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + at);
+    return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | p[3];
+  };
+  info.width = be32(16);
+  info.height = be32(20);
+  return info;
+}
+
+const char* const kAllPlots[] = {plot_files::image_trajectories, plot_files::velocity, plot_files::error,
+                                 plot_files::camera_trajectory, plot_files::features};
+
+// Pixels that are not white: a blank plot has none but for its frame; ours
+// draw lines of several colors.
+struct Ink {
+  double dark_fraction = 0;  // pixels far from white
+  int colored = 0;           // pixels clearly not gray
+};
+
+#ifdef SERVOSIM_TEST_HAVE_OPENCV
+Ink ink(const fs::path& path) {
+  const cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
+  Ink out;
+  if (img.empty()) return out;
+  int dark = 0;
+  for (int r = 0; r < img.rows; ++r)
+    for (int c = 0; c < img.cols; ++c) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(r, c);
+      const int mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
+      if (mn < 200) ++dark;
+      if (mx - mn > 60) ++out.colored;
+    }
+  out.dark_fraction = static_cast<double>(dark) / (img.rows * img.cols);
+  return out;
+}
+#endif
+
+TEST(Plots, WritesEveryPlotAsAValidPng) {
+  const RunLog log = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15));
+  const fs::path dir = test_dir("ibvs");
+  PlotSpec spec = ibvs_spec(kWMcd);
+  spec.width_px = 900;
+  spec.height_px = 700;
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  const std::vector<std::string> written = write_plots(log, spec, dir.string());
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(out, "") << "PLplot printed to stdout";
+  EXPECT_EQ(err, "") << "PLplot printed to stderr";
+
+  ASSERT_EQ(written.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(written[i], (dir / kAllPlots[i]).string());
+    const std::string bytes = read_file(written[i]);
+    const PngInfo info = png_info(bytes);
+    EXPECT_TRUE(info.signature) << written[i];
+    EXPECT_EQ(info.width, 900u) << written[i];
+    EXPECT_EQ(info.height, 700u) << written[i];
+    EXPECT_GT(bytes.size(), 8000u) << written[i] << ": too small to hold a plot";
+#ifdef SERVOSIM_TEST_HAVE_OPENCV
+    const Ink k = ink(written[i]);
+    EXPECT_GT(k.dark_fraction, 0.005) << written[i];
+    EXPECT_LT(k.dark_fraction, 0.5) << written[i];
+    EXPECT_GT(k.colored, 500) << written[i] << ": no colored line";
+#endif
+  }
+  // No temporary file is left behind.
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    ++files;
+    EXPECT_EQ(entry.path().extension(), ".png") << entry.path();
+  }
+  EXPECT_EQ(files, 5);
+}
+
+TEST(Plots, SameDataSameBytesOtherDataOtherBytes) {
+  const RunLog a = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15));
+  const RunLog b = ibvs_run(Vector3(-10, 25, -60), Vector3(-0.08, 0.02, 0.1));
+  const fs::path da = test_dir("a"), da2 = test_dir("a2"), db = test_dir("b");
+  write_plots(a, ibvs_spec(kWMcd), da.string());
+  write_plots(a, ibvs_spec(kWMcd), da2.string());
+  write_plots(b, ibvs_spec(kWMcd), db.string());
+  for (const char* name : kAllPlots) {
+    EXPECT_EQ(read_file(da / name), read_file(da2 / name)) << name;
+    EXPECT_NE(read_file(da / name), read_file(db / name)) << name;
+  }
+}
+
+TEST(Plots, PlotsFromSeveralThreadsDoNotInterfere) {
+  const RunLog a = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 120);
+  const fs::path ref = test_dir("ref");
+  write_plots(a, ibvs_spec(kWMcd), ref.string());
+  std::vector<std::thread> threads;
+  std::vector<fs::path> dirs;
+  for (int t = 0; t < 3; ++t) dirs.push_back(test_dir("thread" + std::to_string(t)));
+  for (int t = 0; t < 3; ++t) threads.emplace_back([&, t] { write_plots(a, ibvs_spec(kWMcd), dirs[t].string()); });
+  for (auto& th : threads) th.join();
+  for (const fs::path& d : dirs)
+    for (const char* name : kAllPlots) EXPECT_EQ(read_file(d / name), read_file(ref / name)) << d / name;
+}
+
+TEST(Plots, SelectedPlotsOnlyAndPixelImages) {
+  RunLog log;
+  log.add_column("iteration", ColumnType::integer);
+  log.add_column("u");
+  log.add_column("v");
+  for (int k = 0; k < 50; ++k) log.append(std::vector<double>{double(k), 320 + 200 * std::exp(-0.1 * k), 240 - 150 * std::exp(-0.1 * k)});
+  PlotSpec spec;
+  spec.velocity = spec.error = spec.camera_trajectory = spec.features = false;
+  ImagePoint p;
+  p.label = "P";
+  p.x_column = "u";
+  p.y_column = "v";
+  p.x_desired = 320;
+  p.y_desired = 240;
+  spec.image_points = {p};
+  spec.image_pixels = true;
+  spec.image_area = ImageArea{0, 640, 0, 480};
+  spec.width_px = 640;
+  spec.height_px = 480;
+  const fs::path dir = test_dir("pixels");
+  const auto written = write_plots(log, spec, dir.string());
+  ASSERT_EQ(written.size(), 1u);
+  const PngInfo info = png_info(read_file(written[0]));
+  EXPECT_TRUE(info.signature);
+  EXPECT_EQ(info.width, 640u);
+  EXPECT_EQ(info.height, 480u);
+}
+
+TEST(Plots, NaNsAndZerosDoNotBreakPlots) {
+  RunLog log = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 60);
+  RunLog holes(log.columns());
+  for (std::size_t r = 0; r < log.num_rows(); ++r) {
+    std::vector<double> row(log.row(r), log.row(r) + log.num_columns());
+    if (r % 7 == 3)
+      for (std::size_t c = 1; c < row.size(); ++c) row[c] = std::numeric_limits<double>::quiet_NaN();
+    if (r > 50) row[log.index("error_norm")] = 0.0;
+    holes.append(row);
+  }
+  const fs::path dir = test_dir("holes");
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(write_plots(holes, ibvs_spec(kWMcd), dir.string()).size(), 5u);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  // A single row and a constant error still plot.
+  RunLog one(log.columns());
+  one.append(log.row(0));
+  EXPECT_EQ(write_plots(one, ibvs_spec(kWMcd), test_dir("one").string()).size(), 5u);
+}
+
+TEST(Plots, RejectsMissingColumnsBeforeDrawing) {
+  const RunLog log = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 20);
+  PlotSpec spec = ibvs_spec(kWMcd);
+  spec.camera_position_columns[2] = "cam_q";
+  const fs::path dir = test_dir("missing");
+  try {
+    write_plots(log, spec, dir.string());
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'cam_q'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("camera_trajectory"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / plot_files::velocity));  // nothing drawn
+  EXPECT_THROW(write_plots(RunLog(log.columns()), ibvs_spec(kWMcd), dir.string()), std::invalid_argument);
+  PlotSpec no_features;
+  no_features.image_points = {};
+  RunLog bare;
+  bare.add_column("iteration");
+  bare.append_row()[0] = 0;
+  no_features.velocity = no_features.error = no_features.camera_trajectory = false;
+  EXPECT_THROW(write_plots(bare, no_features, dir.string()), std::invalid_argument);  // no s_* column
+}
+
+TEST(Plots, UnwritableDirectoryThrows) {
+  const RunLog log = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 20);
+  const fs::path file = test_dir("blocker");
+  fs::create_directories(file.parent_path());
+  std::ofstream(file.string()) << "x";  // a file where the directory should be
+  EXPECT_THROW(write_plots(log, ibvs_spec(kWMcd), file.string()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace servosim::output
