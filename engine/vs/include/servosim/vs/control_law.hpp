@@ -1,0 +1,233 @@
+// The task-function regulator of section 6.3.2: the task e = C (s - s*) [6.59]
+// is driven to zero with the decoupled exponential decrease e_dot = -lambda e
+// [6.60] by the control law [6.64]
+//
+//   v = (C L_hat)^-1 (-lambda e - C de/dt_hat),
+//
+// for the choices of the combination matrix C of sections 6.3.2.1-6.3.2.2.
+//
+// Notation: L_hat (k x 6) is the model interaction matrix at the current s,
+// L* the model matrix at s* (both in the control frame), err = s - s* (k) the
+// feature error, and de/dt_hat (k) the estimated part of d(s - s*)/dt that the
+// camera's own motion does not explain [6.62]. Every choice reduces to
+//
+//   v = -lambda D err - D de/dt_hat,     D = (C L_model)^-1 C,
+//
+// with L_model the matrix the law takes for L_hat:
+//   Current    C = L_hat+              [6.82]-[6.83]   L_model = L_hat, D = C
+//   Desired    C = L*+                 [6.77]-[6.79]   L_model = L*,    D = C
+//   Mean       C = ((L_hat + L*)/2)+   [6.86]          L_model = (L_hat + L*)/2, D = C
+//   Identity   C = I_6 (k = 6 only)    [6.67]          L_model = L_hat, D = L_hat^-1
+//   Transpose  C = L_hat^T             (gradient law [HAS 93b]; no inverse: D = C)
+// Only Identity has D != C. C is what the stability conditions [6.66], [6.68],
+// [6.81] are written with; D is what multiplies the error.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <string_view>
+
+#include "servosim/math/check.hpp"
+#include "servosim/math/linalg.hpp"
+#include "servosim/math/types.hpp"
+
+namespace servosim {
+
+enum class Combination { Current, Desired, Mean, Identity, Transpose };
+
+// "current", "desired", "mean", "identity", "transpose" (exactly, lower case).
+// Throws std::invalid_argument naming the text and the accepted values.
+Combination parse_combination(std::string_view text);
+// The inverse of parse_combination().
+const char* combination_name(Combination combination);
+
+// The rank a law needs from the matrix it is built on: min(k, 6), so that C
+// has full rank and e's components are independent [6.59].
+inline int required_rank(int k) { return std::min(k, 6); }
+
+// "control law 'mean': (L_hat + L*)/2 has rank 5 < 6: the task is singular".
+std::string singularity_message(Combination combination, int rank, int k);
+
+namespace detail {
+[[noreturn]] void throw_regulator_size(Combination combination, int k, int max_k);
+[[noreturn]] void throw_identity_needs_six(int k);
+[[noreturn]] void throw_matrix_size(Combination combination, const char* name, long rows, long cols, int k);
+[[noreturn]] void throw_vector_size(Combination combination, const char* name, long size, int k);
+[[noreturn]] void throw_not_updated(Combination combination);
+}  // namespace detail
+
+// The regulator for k features, with its workspace allocated once: with a
+// fixed K (e.g. Regulator<8> for 4 points) or a bounded MaxK
+// (Regulator<Eigen::Dynamic, 32>) nothing is allocated on the heap by
+// update() or velocity(); Regulator<Eigen::Dynamic> allocates in update().
+//
+// Tall full-rank matrices (k >= 6) take the QR path of pseudo_inverse_tall;
+// ill-conditioned, rank-deficient or wide (k < 6) ones the SVD.
+template <int K = Eigen::Dynamic, int MaxK = K>
+class Regulator {
+  static_assert(K == Eigen::Dynamic || (K >= 1 && MaxK == K), "Regulator<K>: fixed K needs MaxK == K");
+  static_assert(K != 1 && MaxK != 1, "Regulator: use Eigen::Dynamic rows for k = 1 (Eigen's row-vector rule)");
+
+ public:
+  using LMatrix = Eigen::Matrix<double, K, 6, Eigen::ColMajor, MaxK, 6>;  // k x 6
+  using CMatrix = Eigen::Matrix<double, 6, K, Eigen::ColMajor, 6, MaxK>;  // 6 x k
+  using Vector = Eigen::Matrix<double, K, 1, Eigen::ColMajor, MaxK, 1>;   // k
+
+  // k features: K when K is fixed; 1 <= k <= MaxK otherwise. Throws
+  // std::invalid_argument for another k, and for Identity unless k == 6.
+  explicit Regulator(Combination combination, int k = (K == Eigen::Dynamic ? 0 : K))
+      : combination_(combination), k_(k) {
+    if (k < 1 || (K != Eigen::Dynamic && k != K) || (MaxK != Eigen::Dynamic && k > MaxK))
+      detail::throw_regulator_size(combination, k, K != Eigen::Dynamic ? K : MaxK);
+    if (combination == Combination::Identity && k != 6) detail::throw_identity_needs_six(k);
+    M_.setZero(k, 6);
+    C_.setZero(6, k);
+    D_.setZero(6, k);
+  }
+
+  Combination combination() const { return combination_; }
+  int k() const { return k_; }
+
+  // Builds C (and D) from L_hat, the model matrix at s, and L_star, the model
+  // matrix at s*, both k x 6 in the control frame (L_star is read by Desired
+  // and Mean only, but must have the size). Returns !singular(). A singular
+  // matrix still gives a C (its SVD pseudo-inverse, small singular values
+  // dropped) for callers that go on. Throws std::invalid_argument on a wrong
+  // size or a non-finite coefficient.
+  template <typename DerivedL, typename DerivedS>
+  bool update(const Eigen::MatrixBase<DerivedL>& L_hat, const Eigen::MatrixBase<DerivedS>& L_star) {
+    check_matrix("L_hat", L_hat.rows(), L_hat.cols());
+    check_matrix("L_star", L_star.rows(), L_star.cols());
+    ready_ = false;
+    switch (combination_) {
+      case Combination::Desired: M_ = L_star; break;                 // [6.77]
+      case Combination::Mean: M_ = 0.5 * (L_hat + L_star); break;  // [6.86]
+      default: M_ = L_hat; break;                                   // [6.67], [6.82], L_hat^T
+    }
+    require_finite(M_, combination_name(combination_), matrix_name());
+    switch (combination_) {
+      case Combination::Identity:  // [6.67]: v = -lambda L_hat^-1 e
+        C_.setIdentity();
+        D_ = pseudo_inverse_tall(M_, kDefaultRankTolerance, &rank_);
+        break;
+      case Combination::Transpose:
+        C_ = M_.transpose();
+        rank_ = servosim::rank(M_, kDefaultRankTolerance);
+        break;
+      default:  // [6.77], [6.82], [6.86]
+        C_ = pseudo_inverse_tall(M_, kDefaultRankTolerance, &rank_);
+        break;
+    }
+    ready_ = true;
+    return !singular();
+  }
+
+  // The combination matrix C (6 x k) of the last update().
+  const CMatrix& C() const { return C_; }
+  // D (6 x k) with v = -lambda D err - D de/dt_hat: C, or L_hat^-1 for Identity.
+  const CMatrix& control_matrix() const { return combination_ == Combination::Identity ? D_ : C_; }
+
+  // Rank of the matrix the law is built on (L_hat, L*, (L_hat + L*)/2), with
+  // servosim::rank's default tolerance; required_rank() = min(k, 6).
+  int rank() const { return rank_; }
+  int required_rank() const { return servosim::required_rank(k_); }
+  bool singular() const { return rank_ < required_rank(); }
+  std::string singularity_message() const { return servosim::singularity_message(combination_, rank_, k_); }
+
+  // v = -lambda D err [6.64] with de/dt_hat = 0. lambda >= 0, err of size k.
+  template <typename DerivedE>
+  Vector6 velocity(double lambda, const Eigen::MatrixBase<DerivedE>& err) const {
+    check_velocity_inputs(lambda, err);
+    return -lambda * (control_matrix() * err);
+  }
+
+  // v = -lambda D err - D de/dt_hat [6.64]: the feed-forward cancels the
+  // error's own motion (e.g. a moving target), see estimate_error_rate().
+  template <typename DerivedE, typename DerivedF>
+  Vector6 velocity(double lambda, const Eigen::MatrixBase<DerivedE>& err,
+                   const Eigen::MatrixBase<DerivedF>& de_dt_hat) const {
+    check_velocity_inputs(lambda, err);
+    if (de_dt_hat.size() != k_) detail::throw_vector_size(combination_, "de_dt_hat", de_dt_hat.size(), k_);
+    require_finite(de_dt_hat, combination_name(combination_), "de_dt_hat");
+    const CMatrix& D = control_matrix();
+    Vector6 v = -lambda * (D * err);
+    v.noalias() -= D * de_dt_hat;
+    return v;
+  }
+
+ private:
+  const char* matrix_name() const {
+    switch (combination_) {
+      case Combination::Desired: return "L*";
+      case Combination::Mean: return "(L_hat + L*)/2";
+      default: return "L_hat";
+    }
+  }
+  void check_matrix(const char* name, Eigen::Index rows, Eigen::Index cols) const {
+    if (rows != k_ || cols != 6) detail::throw_matrix_size(combination_, name, rows, cols, k_);
+  }
+  template <typename DerivedE>
+  void check_velocity_inputs(double lambda, const Eigen::MatrixBase<DerivedE>& err) const {
+    if (!ready_) detail::throw_not_updated(combination_);
+    require(std::isfinite(lambda) && lambda >= 0.0, combination_name(combination_),
+            "the gain lambda must be finite and >= 0", lambda);
+    if (err.size() != k_) detail::throw_vector_size(combination_, "e", err.size(), k_);
+    require_finite(err, combination_name(combination_), "e");
+  }
+
+  Combination combination_;
+  int k_;
+  LMatrix M_;  // the matrix the law is built on
+  CMatrix C_;
+  CMatrix D_;  // Identity only: L_hat^-1 (zero otherwise)
+  int rank_ = 0;
+  bool ready_ = false;
+};
+
+// C (6 x k) of one choice for dynamic sizes (allocates; for tools and tests).
+// rank_out, if given, receives Regulator::rank(). Throws like Regulator.
+Eigen::Matrix<double, 6, Eigen::Dynamic> combination_matrix(Combination combination, const InteractionMatrixX& L_hat,
+                                                            const InteractionMatrixX& L_star,
+                                                            int* rank_out = nullptr);
+
+// Feed-forward estimate [6.64], [6.102]: the part of the error's change that
+// the camera's own motion does not explain,
+//
+//   de/dt_hat = (err_k - err_{k-1}) / dt - L_hat v_applied,
+//
+// err_k, err_{k-1} the errors measured at two successive iterations (k),
+// v_applied the twist applied between them, L_hat (k x 6) the model matrix
+// over that period (the mean of its values at both ends is second-order
+// accurate), dt > 0 the period. It is first-order accurate in dt: for a
+// target moving at constant velocity it tends to the true partial de/dt.
+// Writes into out (size k; no allocation when out has its size).
+template <typename DerivedE, typename DerivedP, typename DerivedL, typename DerivedV, typename DerivedO>
+void estimate_error_rate_into(const Eigen::MatrixBase<DerivedE>& err_now, const Eigen::MatrixBase<DerivedP>& err_prev,
+                              double dt, const Eigen::MatrixBase<DerivedL>& L_hat,
+                              const Eigen::MatrixBase<DerivedV>& v_applied, Eigen::MatrixBase<DerivedO>& out) {
+  constexpr const char* who = "estimate_error_rate";
+  require(std::isfinite(dt) && dt > 0.0, who, "the period dt must be finite and > 0", dt);
+  require(err_prev.size() == err_now.size(), who, "err_prev must have the size of err_now",
+          static_cast<double>(err_prev.size()));
+  require(L_hat.rows() == err_now.size() && L_hat.cols() == 6, who, "L_hat must be k x 6, its rows",
+          static_cast<double>(L_hat.rows()));
+  require(v_applied.size() == 6, who, "v_applied must have 6 components", static_cast<double>(v_applied.size()));
+  require(out.size() == err_now.size(), who, "out must have the size of err_now", static_cast<double>(out.size()));
+  out = (err_now - err_prev) / dt;  // [6.102]
+  out.noalias() -= L_hat * v_applied;
+}
+
+template <typename DerivedE, typename DerivedP, typename DerivedL, typename DerivedV>
+Eigen::Matrix<double, DerivedE::RowsAtCompileTime, 1, Eigen::ColMajor, DerivedE::MaxRowsAtCompileTime, 1>
+estimate_error_rate(const Eigen::MatrixBase<DerivedE>& err_now, const Eigen::MatrixBase<DerivedP>& err_prev, double dt,
+                    const Eigen::MatrixBase<DerivedL>& L_hat, const Eigen::MatrixBase<DerivedV>& v_applied) {
+  Eigen::Matrix<double, DerivedE::RowsAtCompileTime, 1, Eigen::ColMajor, DerivedE::MaxRowsAtCompileTime, 1> out(
+      err_now.size());
+  estimate_error_rate_into(err_now, err_prev, dt, L_hat, v_applied, out);
+  return out;
+}
+
+}  // namespace servosim

@@ -1,0 +1,145 @@
+#include "servosim/vs/tracking.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "servosim/math/check.hpp"
+
+namespace servosim {
+
+namespace {
+
+void require_size(Eigen::Index size, Eigen::Index expected, const char* who, const std::string& name) {
+  require(size == expected, who, name + " must have " + std::to_string(expected) + " rows, its row count",
+          static_cast<double>(size));
+}
+
+void require_positive(double value, const char* who, const char* name) {
+  require(value > 0.0 && std::isfinite(value), who, std::string(name) + " must be finite and > 0", value);
+}
+
+}  // namespace
+
+Vector6 tracking_velocity(const MatrixX& C, const VectorX& e, double lambda, const VectorX& de_dt_hat) {
+  constexpr const char* who = "tracking_velocity";
+  require(C.rows() == 6, who, "C must have 6 rows, its row count", static_cast<double>(C.rows()));
+  require_size(e.size(), C.cols(), who, "e (one row per column of C)");
+  require(lambda >= 0.0 && std::isfinite(lambda), who, "lambda must be finite and >= 0", lambda);
+  require_finite(C, who, "C");
+  require_finite(e, who, "e");
+  if (de_dt_hat.size() == 0) return -lambda * C * e;
+  require_size(de_dt_hat.size(), e.size(), who, "de/dt_hat");
+  require_finite(de_dt_hat, who, "de/dt_hat");
+  return -C * (lambda * e + de_dt_hat);  // [6.64] with C L-hat = I
+}
+
+// --- IntegralEstimator [6.101] ------------------------------------------------
+
+IntegralEstimator::IntegralEstimator(double mu) : mu_(mu) {
+  require(mu >= 0.0 && std::isfinite(mu), "IntegralEstimator", "mu must be finite and >= 0", mu);
+}
+
+void IntegralEstimator::accumulate(const VectorX& e) {
+  constexpr const char* who = "IntegralEstimator::accumulate";
+  require(e.size() > 0, who, "e must not be empty");
+  require_finite(e, who, "e");
+  if (I_.size() == 0) I_ = VectorX::Zero(e.size());  // I_0 = 0
+  require_size(e.size(), I_.size(), who, "e");
+  I_ += mu_ * e;  // [6.101]
+}
+
+void IntegralEstimator::reset() { I_.resize(0); }
+
+// --- KalmanCv -----------------------------------------------------------------
+
+KalmanCv::KalmanCv(double process_noise, double measurement_noise, double initial_rate_sigma)
+    : q_(process_noise), r_(measurement_noise), rate_sigma_(initial_rate_sigma) {
+  require_positive(q_, "KalmanCv", "process_noise");
+  require_positive(r_, "KalmanCv", "measurement_noise");
+  require_positive(rate_sigma_, "KalmanCv", "initial_rate_sigma");
+}
+
+void KalmanCv::reset() {
+  initialized_ = false;
+  x_.resize(0);
+  x_dot_.resize(0);
+  P_.setZero();
+  K_.setZero();
+}
+
+void KalmanCv::update(const VectorX& z, double dt) {
+  constexpr const char* who = "KalmanCv::update";
+  require(z.size() > 0, who, "z must not be empty");
+  require_finite(z, who, "z");
+  require_positive(dt, who, "dt");
+  const double r2 = r_ * r_;
+  if (!initialized_) {
+    x_ = z;
+    x_dot_ = VectorX::Zero(z.size());
+    P_ << r2, 0.0, 0.0, rate_sigma_ * rate_sigma_;
+    K_ << 1.0, 0.0;
+    initialized_ = true;
+    return;
+  }
+  require_size(z.size(), x_.size(), who, "z");
+
+  // Predict.
+  Eigen::Matrix2d F;
+  F << 1.0, dt, 0.0, 1.0;
+  Eigen::Matrix2d Q;
+  Q << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+  Q *= q_;
+  x_ += dt * x_dot_;
+  P_ = F * P_ * F.transpose() + Q;
+
+  // Correct, H = [1 0]. The Joseph form keeps P symmetric positive definite
+  // under rounding, which the short form (I - K H) P does not guarantee.
+  const double S = P_(0, 0) + r2;
+  K_ = P_.col(0) / S;
+  const VectorX innovation = z - x_;
+  x_ += K_(0) * innovation;
+  x_dot_ += K_(1) * innovation;
+  Eigen::Matrix2d IKH = Eigen::Matrix2d::Identity();
+  IKH.col(0) -= K_;
+  P_ = IKH * P_ * IKH.transpose() + r2 * K_ * K_.transpose();
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+}
+
+// --- MotionEstimator [6.102] --------------------------------------------------
+
+MotionEstimator::MotionEstimator(double process_noise, double measurement_noise, double initial_rate_sigma)
+    : filter_(process_noise, measurement_noise, initial_rate_sigma) {}
+
+void MotionEstimator::reset() {
+  filter_.reset();
+  has_previous_ = false;
+  e_prev_.resize(0);
+  L_prev_.resize(0, 0);
+  raw_.resize(0);
+  estimate_.resize(0);
+}
+
+void MotionEstimator::update(const VectorX& e, const MatrixX& L_hat, const Vector6& v_applied, double dt) {
+  constexpr const char* who = "MotionEstimator::update";
+  require(e.size() > 0, who, "e must not be empty");
+  require_size(L_hat.rows(), e.size(), who, "L_hat (one row per component of e)");
+  require(L_hat.cols() == 6, who, "L_hat must have 6 columns, its column count", static_cast<double>(L_hat.cols()));
+  require_positive(dt, who, "dt");
+  require_finite(e, who, "e");
+  require_finite(L_hat, who, "L_hat");
+  require_finite(v_applied, who, "v_applied");
+  if (has_previous_) {
+    require_size(e.size(), e_prev_.size(), who, "e");
+    const MatrixX L_mid = 0.5 * (L_prev_ + L_hat);
+    raw_ = (e - e_prev_) / dt - L_mid * v_applied;  // [6.102]
+    filter_.update(raw_, dt);
+    estimate_ = filter_.value();
+  } else {
+    estimate_ = VectorX::Zero(e.size());
+  }
+  e_prev_ = e;
+  L_prev_ = L_hat;
+  has_previous_ = true;
+}
+
+}  // namespace servosim
