@@ -1,0 +1,1 @@
+servosim_add_plugin(regulator SOURCES regulator.cpp)

@@ -1,0 +1,1 @@
+servosim_add_plugin(tracking SOURCES tracking.cpp)

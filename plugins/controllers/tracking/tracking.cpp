@@ -1,0 +1,134 @@
+// tracking: the regulator with an estimate of the target's motion
+// (section 6.3.4, servosim/vs/tracking.hpp):
+//
+//   v = -C (lambda e + de/dt_hat),  e = s - s*,  C = L+ of `combination`  [6.64]
+//
+// `estimator` chooses de/dt_hat:
+//   none      zero: a target at constant speed leaves the drag error de/dt / lambda
+//   integral  I_{k+1} = I_k + mu e_k, I_0 = 0 [6.101]; mu is per iteration, and
+//             mu = lambda^2 dt / 4 damps the (e, I) loop critically (slowest
+//             pole 1 - lambda dt / 2; 0.0025 for lambda = 0.5, dt = 0.04)
+//   kalman    (e_k - e_{k-1}) / dt - L_mid v_applied [6.102], L_mid the mean
+//             of L-hat over the period, smoothed by a constant-velocity Kalman
+//             filter (process_noise, measurement_noise)
+// The estimators restart when the number of features changes or the
+// iterations are not consecutive. C goes back to the host for the stability
+// diagnostics; an L of rank < min(k, 6) stops the run (SERVOSIM_SINGULAR).
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "servosim/math/linalg.hpp"
+#include "servosim/sdk.hpp"
+#include "servosim/vs/tracking.hpp"
+
+namespace servosim::controllers {
+namespace {
+
+enum class Estimator { None, Integral, Kalman };
+enum class CSource { Current, Desired, Mean };
+
+Estimator parse_estimator(const std::string& text) {
+  if (text == "none") return Estimator::None;
+  if (text == "integral") return Estimator::Integral;
+  if (text == "kalman") return Estimator::Kalman;
+  throw std::invalid_argument("parameter 'estimator' of plugin 'tracking': expected none, integral or kalman, got '" +
+                              text + "'");
+}
+
+CSource parse_c_source(const std::string& text) {
+  if (text == "current") return CSource::Current;
+  if (text == "desired") return CSource::Desired;
+  if (text == "mean") return CSource::Mean;
+  throw std::invalid_argument("parameter 'combination' of plugin 'tracking': expected current, desired or mean, got '" +
+                              text + "'");
+}
+
+double positive(const sdk::Context& ctx, const char* key, bool zero_allowed) {
+  const double x = ctx.number(key);
+  if (!std::isfinite(x) || x < 0.0 || (!zero_allowed && x == 0.0))
+    throw std::invalid_argument(std::string("parameter '") + key + "' of plugin 'tracking': expected a finite number " +
+                                (zero_allowed ? ">= 0" : "> 0") + ", got " + std::to_string(x));
+  return x;
+}
+
+class TrackingController : public sdk::Controller {
+ public:
+  explicit TrackingController(const sdk::Context& ctx)
+      : estimator_(parse_estimator(ctx.string("estimator"))),
+        c_source_(parse_c_source(ctx.string("combination"))),
+        integral_(positive(ctx, "mu", true)),
+        motion_(positive(ctx, "process_noise", false), positive(ctx, "measurement_noise", false)) {
+    if (estimator_ != Estimator::Integral && ctx.given("mu"))
+      ctx.log(sdk::LogLevel::Warning, "tracking: 'mu' is used only with estimator: integral; ignored");
+    if (estimator_ != Estimator::Kalman && (ctx.given("process_noise") || ctx.given("measurement_noise")))
+      ctx.log(sdk::LogLevel::Warning,
+              "tracking: 'process_noise' and 'measurement_noise' are used only with estimator: kalman; ignored");
+  }
+
+  void compute(const sdk::ControllerInput& in, sdk::ControllerOutput& out) override {
+    if (in.k < 1) throw sdk::Error(SERVOSIM_ERROR, "tracking: no primary features (k = 0)");
+    for (int r = 0; r < in.k; ++r)
+      if (!in.valid(r))
+        throw sdk::Error(SERVOSIM_FEATURE_LOST, "tracking: primary feature row " + std::to_string(r) + " is not valid");
+    if (in.k != k_ || in.iteration != previous_iteration_ + 1) {
+      integral_.reset();
+      motion_.reset();
+      k_ = in.k;
+    }
+    previous_iteration_ = in.iteration;
+
+    switch (c_source_) {
+      case CSource::Current: L_ = in.L_hat; break;
+      case CSource::Desired: L_ = in.L_star; break;
+      case CSource::Mean: L_ = 0.5 * (in.L_hat + in.L_star); break;
+    }
+    int r = 0;
+    C_ = pseudo_inverse_tall(L_, kDefaultRankTolerance, &r);
+    const int needed = std::min(in.k, 6);
+    if (r < needed)
+      throw sdk::Error(SERVOSIM_SINGULAR, "tracking: L of C = L+ has rank " + std::to_string(r) + " < " +
+                                              std::to_string(needed));
+    out.set_C(C_);
+
+    e_ = in.e;
+    switch (estimator_) {
+      case Estimator::None: rate_.resize(0); break;
+      case Estimator::Integral:
+        rate_ = integral_.estimate();  // I_k (empty = 0 before the first accumulate: I_0 = 0)
+        integral_.accumulate(e_);
+        break;
+      case Estimator::Kalman:
+        motion_.update(e_, MatrixX(in.L_hat), in.v_applied, in.dt);
+        rate_ = motion_.estimate();
+        break;
+    }
+    out.v = tracking_velocity(C_, e_, in.lambda, rate_);
+  }
+
+ private:
+  Estimator estimator_;
+  CSource c_source_;
+  IntegralEstimator integral_;
+  MotionEstimator motion_;
+  int k_ = -1;
+  int64_t previous_iteration_ = -2;
+  MatrixX L_, C_;
+  VectorX e_, rate_;
+};
+
+}  // namespace
+}  // namespace servosim::controllers
+
+SERVOSIM_CONTROLLER_PLUGIN(servosim::controllers::TrackingController, "tracking", "1.0",
+                           "Regulator with a target-motion estimate: integral [6.101] or Kalman-filtered [6.102]",
+                           SERVOSIM_PARAM_STRING("estimator", "integral", "de/dt estimate: none, integral or kalman"),
+                           SERVOSIM_PARAM_NUMBER("mu", "0.0025",
+                                                 "integral gain per iteration [6.101]; lambda^2 dt / 4 is critical"),
+                           SERVOSIM_PARAM_NUMBER("process_noise", "0.01",
+                                                 "Kalman: density q of the white noise on d2/dt2 (de/dt), 1/s^3"),
+                           SERVOSIM_PARAM_NUMBER("measurement_noise", "0.001",
+                                                 "Kalman: standard deviation of the measured de/dt, 1/s"),
+                           SERVOSIM_PARAM_STRING("combination", "current",
+                                                 "C = L+ with L: current (L_hat), desired (L*) or mean"));

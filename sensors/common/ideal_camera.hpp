@@ -1,0 +1,58 @@
+// What the camera sensor plugins share in `ideal` measurement mode: exact
+// projection of a target's tagged geometry through the world's true camera,
+// measured back through the controller's (possibly wrong) camera model, and
+// the choice of the depth used in L-hat.
+#pragma once
+
+#include <string>
+
+#include "servosim/math/se3.hpp"
+#include "servosim/sdk.hpp"
+#include "servosim/vs/feature.hpp"
+
+namespace servosim::sensors {
+
+// The depth a sensor puts into its L-hat (the scene's `depth` parameter).
+enum class DepthChoice { Current, Desired, Constant };
+
+inline DepthChoice parse_depth_choice(const std::string& text) {
+  if (text == "current") return DepthChoice::Current;
+  if (text == "desired") return DepthChoice::Desired;
+  if (text == "constant") return DepthChoice::Constant;
+  throw std::invalid_argument("parameter 'depth': expected current, desired or constant, got '" + text + "'");
+}
+
+inline Intrinsics to_intrinsics(const sdk::CameraModel& m) { return {m.fx, m.fy, m.cx, m.cy}; }
+
+class IdealCamera {
+ public:
+  explicit IdealCamera(const sdk::Context& ctx)
+      : ctx_(ctx), truth_(ctx.true_camera_model()), model_(ctx.camera_model()) {}
+
+  // Pose of a frame in this camera, now or at the desired configuration.
+  Pose cMf(const std::string& frame, sdk::At at) const {
+    return inverse(ctx_.frame_pose({}, at)) * ctx_.frame_pose(frame, at);
+  }
+
+  // Projects a camera-frame point with the true camera. Returns false when it
+  // is behind the camera or outside the image. x_true is its exact normalized
+  // position; x_measured the same pixel read back through the model intrinsics.
+  bool project(const Vector3& cX, Eigen::Vector2d& x_true, Eigen::Vector2d& x_measured) const {
+    if (!(cX.z() > 0.0)) return false;
+    x_true = cX.head<2>() / cX.z();
+    const double u = truth_.cx + truth_.fx * x_true.x();
+    const double v = truth_.cy + truth_.fy * x_true.y();
+    x_measured = Eigen::Vector2d((u - model_.cx) / model_.fx, (v - model_.cy) / model_.fy);
+    return u >= 0.0 && u < truth_.width && v >= 0.0 && v < truth_.height;
+  }
+
+  const Intrinsics truth() const { return to_intrinsics(truth_); }
+  const Intrinsics model() const { return to_intrinsics(model_); }
+
+ private:
+  const sdk::Context& ctx_;
+  sdk::CameraModel truth_;
+  sdk::CameraModel model_;
+};
+
+}  // namespace servosim::sensors

@@ -1,0 +1,1 @@
+servosim_add_plugin(pose3d SOURCES pose3d.cpp)

@@ -1,0 +1,520 @@
+// Tests of the camera_moments sensor plugin (sensors/camera_moments), through its C ABI only.
+//
+// Targets: a pentagon (`polygon`, region moments) and 6 points (`points`,
+// discrete moments), both in the tilted plane z = 0.2 x - 0.1 y of the object
+// frame. s = (a, xg, yg, alpha) (points: xg, yg, alpha) and 14 raw and centred
+// moments of orders 1-3. On 29 scenes (viewing_scenes: 25 random, 4 at or next
+// to the desired pose):
+// - s against moments computed here by an independent method: the integral
+//   over a fan of triangles with the 7-point degree-5 Gauss rule (exact for
+//   these polynomials of degree <= 3), centred moments integrated directly
+//   (not from the raw ones), discrete moments summed; alpha within pi/2 of
+//   alpha* of the desired image: 1e-9 relative, also with a wrong model;
+// - L_hat (depth current) against central differences of s under motions of
+//   the fake camera, wMc <- wMc exp(+-h xi_k), h = 1e-6: each row within 1e-6
+//   of its own largest entry (the moments span several orders of magnitude;
+//   truncation O(h^2), rounding O(1e-16 / h) relative); L_true likewise, also
+//   with a wrong model (the exact derivative of the measured s);
+// - with a wrong model, L_hat gives each measured image point its true depth;
+// - s*, L* against measure(current) at the desired pose: 1e-12 relative;
+//   depth = desired: L* against the differences there; depth = constant: exact
+//   for a fronto-parallel target at depth_value.
+// alpha under a roll phi of the camera: alpha* - phi, within pi/2 of alpha*.
+// Loss of view and refused parameters, with their messages.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "finite_difference.hpp"
+#include "sensor_plugin_harness.hpp"
+#include "servosim/math/se3.hpp"
+
+namespace servosim {
+namespace {
+
+using test::FakeSensorHost;
+using test::Measurement;
+using test::Params;
+using test::SensorInstance;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kValueRel = 1e-9;
+constexpr double kExactRel = 1e-12;
+constexpr double kH = 1e-6;
+constexpr double kFdRel = 1e-6;
+
+const servosim_plugin& plugin() { return test::load_sensor_plugin(SERVOSIM_TEST_PLUGIN); }
+
+Vector3 on_plane(double x, double y) { return {x, y, 0.2 * x - 0.1 * y}; }
+
+std::vector<Vector3> pentagon() {
+  return {on_plane(-0.12, -0.08), on_plane(0.1, -0.1), on_plane(0.14, 0.09), on_plane(-0.06, 0.11),
+          on_plane(-0.14, 0.03)};
+}
+
+std::vector<Vector3> dots() {
+  std::vector<Vector3> p = pentagon();
+  p.push_back(on_plane(0.02, 0.01));
+  return p;
+}
+
+const std::vector<std::string> kMoments = {"m10", "m01", "m20", "m11",  "m02",  "mu20", "mu11",
+                                           "mu02", "m21", "m03", "mu30", "mu21", "mu12", "mu03"};
+
+std::string list(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
+  return out + "]";
+}
+
+void add_targets(FakeSensorHost& host) {
+  host.set_target("poly", SERVOSIM_GEOMETRY_POLYGON, pentagon());
+  host.set_target("dots", SERVOSIM_GEOMETRY_POINTS, dots());
+  host.set_target("square", SERVOSIM_GEOMETRY_POLYGON,
+                  {Vector3(-0.1, -0.1, 0), Vector3(0.1, -0.1, 0), Vector3(0.1, 0.1, 0), Vector3(-0.1, 0.1, 0)});
+  host.set_target("edges", SERVOSIM_GEOMETRY_SEGMENTS, {Vector3(0, 0, 0), Vector3(0.1, 0, 0)});
+  host.set_target("ball", SERVOSIM_GEOMETRY_SPHERE, {Vector3(0, 0, 0)}, 0.1);
+  host.set_target("line", SERVOSIM_GEOMETRY_POINTS, {Vector3(0, 0, 0), Vector3(0.1, 0, 0), Vector3(0.2, 0, 0)});
+  host.set_target("bent", SERVOSIM_GEOMETRY_POLYGON,
+                  {Vector3(0, 0, 0), Vector3(0.1, 0, 0), Vector3(0.1, 0.1, 0.05), Vector3(0, 0.1, 0)});
+  host.set_target("two", SERVOSIM_GEOMETRY_POINTS, {Vector3(0, 0, 0), Vector3(0.1, 0, 0)});
+}
+
+struct Case {
+  std::string target;
+  std::vector<std::string> features;
+  bool region;
+};
+
+const std::vector<Case> kCases = {{"poly", {"a", "xg", "yg", "alpha"}, true}, {"dots", {"xg", "yg", "alpha"}, false}};
+
+Params params_of(const Case& c, const std::string& depth = "current", const std::string& depth_value = "1.0") {
+  return {{"target", c.target},
+          {"features", list(c.features)},
+          {"moments", list(kMoments)},
+          {"depth", depth},
+          {"depth_value", depth_value}};
+}
+
+// ----------------------------------------------------------- reference moments
+
+// The measured normalized image of the object point oP (true camera, read back through the model).
+Eigen::Vector2d measured_point(const FakeSensorHost& host, const Pose& cMo, const Vector3& oP) {
+  const Vector3 X = cMo * oP;
+  const double u = host.truth.cx + host.truth.fx * X.x() / X.z();
+  const double v = host.truth.cy + host.truth.fy * X.y() / X.z();
+  return {(u - host.model.cx) / host.model.fx, (v - host.model.cy) / host.model.fy};
+}
+
+using Integrand = std::function<double(double, double)>;
+
+// Integral over the polygon (any orientation, positive area) by a fan of
+// triangles from vertex 0, each with the 7-point rule exact for degree 5.
+double integrate(const std::vector<Eigen::Vector2d>& v, const Integrand& f) {
+  const double r = std::sqrt(15.0);
+  const double a1 = (6.0 - r) / 21.0, w1 = (155.0 - r) / 1200.0;
+  const double a2 = (6.0 + r) / 21.0, w2 = (155.0 + r) / 1200.0;
+  const double bary[7][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {a1, a1, 1 - 2 * a1}, {a1, 1 - 2 * a1, a1},
+                             {1 - 2 * a1, a1, a1},       {a2, a2, 1 - 2 * a2}, {a2, 1 - 2 * a2, a2},
+                             {1 - 2 * a2, a2, a2}};
+  const double w[7] = {0.225, w1, w1, w1, w2, w2, w2};
+  double total = 0.0, signed_area = 0.0;
+  for (std::size_t k = 1; k + 1 < v.size(); ++k) {
+    const Eigen::Vector2d &p = v[0], &q = v[k], &s = v[k + 1];
+    const double area = 0.5 * ((q - p).x() * (s - p).y() - (q - p).y() * (s - p).x());  // signed
+    signed_area += area;
+    double sum = 0.0;
+    for (int n = 0; n < 7; ++n) {
+      const Eigen::Vector2d x = bary[n][0] * p + bary[n][1] * q + bary[n][2] * s;
+      sum += w[n] * f(x.x(), x.y());
+    }
+    total += area * sum;
+  }
+  return signed_area < 0.0 ? -total : total;
+}
+
+double sum_over(const std::vector<Eigen::Vector2d>& v, const Integrand& f) {
+  double total = 0.0;
+  for (const Eigen::Vector2d& x : v) total += f(x.x(), x.y());
+  return total;
+}
+
+struct Reference {
+  double a, xg, yg, alpha;
+  std::function<double(int, int)> m, mu;
+};
+
+Reference reference(const FakeSensorHost& host, const Pose& cMo, const std::vector<Vector3>& body, bool region) {
+  std::vector<Eigen::Vector2d> image;
+  for (const Vector3& p : body) image.push_back(measured_point(host, cMo, p));
+  const auto moment = [image, region](const Integrand& f) { return region ? integrate(image, f) : sum_over(image, f); };
+  Reference r;
+  r.a = moment([](double, double) { return 1.0; });
+  r.xg = moment([](double x, double) { return x; }) / r.a;
+  r.yg = moment([](double, double y) { return y; }) / r.a;
+  r.m = [moment](int i, int j) {
+    return moment([i, j](double x, double y) { return std::pow(x, i) * std::pow(y, j); });
+  };
+  const double xg = r.xg, yg = r.yg;
+  r.mu = [moment, xg, yg](int i, int j) {
+    return moment([=](double x, double y) { return std::pow(x - xg, i) * std::pow(y - yg, j); });
+  };
+  r.alpha = 0.5 * std::atan2(2.0 * r.mu(1, 1), r.mu(2, 0) - r.mu(0, 2));
+  return r;
+}
+
+VectorX expected_s(const FakeSensorHost& host, const Case& c, const Pose& wMo, const Pose& wMc, const Pose& wMcd) {
+  const std::vector<Vector3> body = c.region ? pentagon() : dots();
+  const Reference r = reference(host, inverse(wMc) * wMo, body, c.region);
+  const double alpha_star = reference(host, inverse(wMcd) * wMo, body, c.region).alpha;
+  std::vector<double> s;
+  for (const std::string& f : c.features)
+    s.push_back(f == "a" ? r.a : f == "xg" ? r.xg : f == "yg" ? r.yg
+                                                              : alpha_star + std::remainder(r.alpha - alpha_star, kPi));
+  for (const std::string& m : kMoments) {
+    const bool centred = m.rfind("mu", 0) == 0;
+    const int i = m[centred ? 2 : 1] - '0', j = m[centred ? 3 : 2] - '0';
+    s.push_back(centred ? r.mu(i, j) : r.m(i, j));
+  }
+  return Eigen::Map<VectorX>(s.data(), static_cast<Eigen::Index>(s.size()));
+}
+
+::testing::AssertionResult values_near(const VectorX& got, const VectorX& want, double rel) {
+  if (got.size() != want.size()) return ::testing::AssertionFailure() << "size " << got.size() << " != " << want.size();
+  for (Eigen::Index i = 0; i < got.size(); ++i)
+    if (!(std::abs(got(i) - want(i)) <= rel * std::abs(want(i)) + 1e-300))
+      return ::testing::AssertionFailure() << "row " << i << ": " << got(i) << " != " << want(i) << " (rel " << rel
+                                           << ")\ngot:\n"
+                                           << got.transpose() << "\nwant:\n"
+                                           << want.transpose();
+  return ::testing::AssertionSuccess();
+}
+
+// ----------------------------------------------------------------- tests
+
+TEST(CameraMomentsPlugin, DescriptorDeclaresItsParameters) {
+  const servosim_plugin& p = plugin();
+  EXPECT_STREQ(p.name, "camera_moments");
+  EXPECT_EQ(p.kind, SERVOSIM_KIND_SENSOR);
+  ASSERT_EQ(p.param_count, 5);
+  EXPECT_STREQ(p.params[0].name, "target");
+  EXPECT_EQ(p.params[0].default_value, nullptr);  // required
+  EXPECT_STREQ(p.params[1].name, "depth");
+  EXPECT_STREQ(p.params[1].default_value, "current");
+  EXPECT_STREQ(p.params[2].name, "depth_value");
+  EXPECT_STREQ(p.params[3].name, "features");
+  EXPECT_STREQ(p.params[3].default_value, "[a, xg, yg, alpha]");
+  EXPECT_EQ(p.params[3].type, SERVOSIM_PARAM_STRING_LIST);
+  EXPECT_STREQ(p.params[4].name, "moments");
+  EXPECT_STREQ(p.params[4].default_value, "[]");
+}
+
+TEST(CameraMomentsPlugin, DimensionNamesAndPeriods) {
+  FakeSensorHost host;
+  add_targets(host);
+  host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
+  using Names = std::vector<std::string>;
+  const SensorInstance plain(plugin(), host, {{"target", "poly"}});
+  EXPECT_EQ(plain.names(), (Names{"a", "xg", "yg", "alpha"}));
+  EXPECT_EQ(plain.periods(), (std::vector<double>{0.0, 0.0, 0.0, kPi}));
+  const SensorInstance mixed(plugin(), host,
+                             {{"target", "poly"}, {"features", "[alpha, xg]"}, {"moments", "[mu20, m11]"}});
+  EXPECT_EQ(mixed.names(), (Names{"alpha", "xg", "mu20", "m11"}));
+  EXPECT_EQ(mixed.periods(), (std::vector<double>{kPi, 0.0, 0.0, 0.0}));
+  const SensorInstance only_moments(plugin(), host, {{"target", "dots"}, {"features", "[]"}, {"moments", "[m20]"}});
+  EXPECT_EQ(only_moments.names(), (Names{"m20"}));
+}
+
+TEST(CameraMomentsPlugin, ValuesMatchAnIndependentIntegration) {
+  const auto scenes = test::viewing_scenes(601);
+  for (const Case& c : kCases)
+    for (bool wrong_model : {false, true}) {
+      FakeSensorHost host;
+      add_targets(host);
+      if (wrong_model) host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
+      host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
+      const SensorInstance sensor(plugin(), host, params_of(c));
+      for (std::size_t i = 0; i < scenes.size(); ++i) {
+        SCOPED_TRACE(c.target + ", scene " + std::to_string(i) + (wrong_model ? ", wrong model" : ""));
+        const test::ViewingScene& sc = scenes[i];
+        host.set_scene(sc.wMo, sc.wMc, sc.wMcd);
+        const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+        ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+        EXPECT_TRUE(now.all_valid());
+        EXPECT_TRUE(values_near(now.s, expected_s(host, c, sc.wMo, sc.wMc, sc.wMcd), kValueRel));
+        const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+        ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
+        EXPECT_TRUE(values_near(star.s, expected_s(host, c, sc.wMo, sc.wMcd, sc.wMcd), kValueRel));
+        if (!wrong_model) {
+          EXPECT_TRUE(test::rows_near(now.L_true, now.L_hat, kExactRel));
+        }
+      }
+    }
+}
+
+TEST(CameraMomentsPlugin, InteractionMatrixMatchesFiniteDifferencesOfCameraMotion) {
+  const auto scenes = test::viewing_scenes(602);
+  for (const Case& c : kCases) {
+    FakeSensorHost host;
+    add_targets(host);
+    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
+    const SensorInstance sensor(plugin(), host, params_of(c));
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      SCOPED_TRACE(c.target + ", scene " + std::to_string(i));
+      host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
+      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+      const MatrixX L_fd = test::camera_motion_interaction(sensor, host, kH);
+      EXPECT_TRUE(test::rows_near(now.L_hat, L_fd, kFdRel));
+      EXPECT_TRUE(test::rows_near(now.L_true, L_fd, kFdRel));
+    }
+  }
+}
+
+TEST(CameraMomentsPlugin, TrueMatrixIsTheDerivativeOfTheMeasuredMomentsUnderAWrongModel) {
+  const auto scenes = test::viewing_scenes(603, 12);
+  for (const Case& c : kCases) {
+    FakeSensorHost host;
+    add_targets(host);
+    host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
+    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
+    const SensorInstance sensor(plugin(), host, params_of(c));
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      SCOPED_TRACE(c.target + ", scene " + std::to_string(i));
+      host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
+      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+      const MatrixX L_fd = test::camera_motion_interaction(sensor, host, kH);
+      EXPECT_TRUE(test::rows_near(now.L_true, L_fd, kFdRel));
+      EXPECT_FALSE(test::rows_near(now.L_hat, L_fd, 1e-3));  // L_hat is the model's estimate
+    }
+  }
+}
+
+// Under a wrong model L_hat keeps the true depth of each measured image point.
+// Points: L_xg, L_yg are the means of the points' [6.16] at their measured
+// positions and true depths Z_k (from the poses, here). Polygon: the plane
+// (A, B, C) read back from L_a = [-aA, -aB, ...] and L_xg(vx) = -1/Zg gives
+// every vertex its true inverse depth at its measured position.
+TEST(CameraMomentsPlugin, EstimatedMatrixUsesTheTrueDepthOfEachMeasuredPoint) {
+  const auto scenes = test::viewing_scenes(607, 12);
+  FakeSensorHost host;
+  add_targets(host);
+  host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
+  host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
+  const SensorInstance points(plugin(), host, {{"target", "dots"}, {"features", "[xg, yg]"}});
+  const SensorInstance region(plugin(), host, {{"target", "poly"}, {"features", "[a, xg, yg]"}});
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    SCOPED_TRACE("scene " + std::to_string(i));
+    host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
+    const Pose cMo = inverse(scenes[i].wMc) * scenes[i].wMo;
+    const Measurement p = points.measure(SERVOSIM_AT_CURRENT);
+    ASSERT_EQ(p.status, SERVOSIM_OK) << p.error;
+    MatrixX mean = MatrixX::Zero(2, 6);
+    for (const Vector3& oP : dots()) {
+      const Eigen::Vector2d x = measured_point(host, cMo, oP);
+      const double Z = (cMo * oP).z();
+      MatrixX L(2, 6);  // [6.16]
+      L << -1 / Z, 0, x.x() / Z, x.x() * x.y(), -(1 + x.x() * x.x()), x.y(),
+           0, -1 / Z, x.y() / Z, 1 + x.y() * x.y(), -x.x() * x.y(), -x.x();
+      mean += L / static_cast<double>(dots().size());
+    }
+    EXPECT_TRUE(test::rows_near(p.L_hat, mean, 1e-12));
+
+    const Measurement r = region.measure(SERVOSIM_AT_CURRENT);
+    ASSERT_EQ(r.status, SERVOSIM_OK) << r.error;
+    const double a = r.s(0), A = -r.L_hat(0, 0) / a, B = -r.L_hat(0, 1) / a;
+    const double C = -r.L_hat(1, 0) - A * r.s(1) - B * r.s(2);
+    for (const Vector3& oP : pentagon()) {
+      const Eigen::Vector2d x = measured_point(host, cMo, oP);
+      EXPECT_NEAR(A * x.x() + B * x.y() + C, 1.0 / (cMo * oP).z(), 1e-9);
+    }
+  }
+}
+
+TEST(CameraMomentsPlugin, DesiredFeaturesEqualThoseMeasuredAtTheDesiredPose) {
+  const auto scenes = test::viewing_scenes(604);
+  for (const Case& c : kCases)
+    for (const char* depth : {"current", "desired"}) {
+      FakeSensorHost host;
+      add_targets(host);
+      host.model = {520.0, 490.0, 630.0, 470.0, 1280, 960};
+      host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
+      const SensorInstance sensor(plugin(), host, params_of(c, depth));
+      for (std::size_t i = 0; i < scenes.size(); ++i) {
+        SCOPED_TRACE(c.target + ", depth " + depth + ", scene " + std::to_string(i));
+        host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
+        const Measurement computed = sensor.measure(SERVOSIM_AT_DESIRED);
+        host.current[host.own_frame] = scenes[i].wMcd;  // the host "learning" s*
+        const Measurement learned = sensor.measure(SERVOSIM_AT_CURRENT);
+        ASSERT_EQ(computed.status, SERVOSIM_OK) << computed.error;
+        ASSERT_EQ(learned.status, SERVOSIM_OK) << learned.error;
+        EXPECT_TRUE(values_near(learned.s, computed.s, kExactRel));
+        EXPECT_TRUE(test::rows_near(learned.L_hat, computed.L_hat, kExactRel));
+      }
+    }
+}
+
+TEST(CameraMomentsPlugin, DesiredDepthMatrixIsTheDerivativeAtTheDesiredPose) {
+  const auto scenes = test::viewing_scenes(605);
+  for (const Case& c : kCases) {
+    FakeSensorHost host;
+    add_targets(host);
+    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
+    const SensorInstance sensor(plugin(), host, params_of(c, "desired"));
+    const SensorInstance exact(plugin(), host, params_of(c, "current"));
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      SCOPED_TRACE(c.target + ", scene " + std::to_string(i));
+      host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
+      const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+      ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
+      if (i < 25) {  // away from the desired pose the desired plane is not the current one
+        EXPECT_FALSE(test::rows_near(sensor.measure(SERVOSIM_AT_CURRENT).L_hat,
+                                     exact.measure(SERVOSIM_AT_CURRENT).L_hat, 1e-6));
+      }
+      host.current[host.own_frame] = scenes[i].wMcd;
+      EXPECT_TRUE(test::rows_near(star.L_hat, test::camera_motion_interaction(sensor, host, kH), kFdRel));
+    }
+  }
+}
+
+// depth = constant is exact for a target in a fronto-parallel plane at depth_value.
+TEST(CameraMomentsPlugin, ConstantDepthIsExactForAFrontoParallelTargetAtThatDepth) {
+  auto rng = test::seeded_rng(606);
+  std::uniform_real_distribution<double> u(-0.2, 0.2), roll(-3.0, 3.0), depth(0.5, 1.5);
+  const Vector3 n = on_plane(1, 0).cross(on_plane(0, 1)).normalized();  // the targets' plane normal, object frame
+  for (const Case& c : kCases)
+    for (int i = 0; i < 10; ++i) {
+      SCOPED_TRACE(c.target + ", pose " + std::to_string(i));
+      FakeSensorHost host;
+      add_targets(host);
+      const double Z = depth(rng);
+      Pose cMo = Pose::Identity();
+      cMo.linear() = Eigen::AngleAxisd(roll(rng), Vector3::UnitZ()).toRotationMatrix() *
+                     Eigen::Quaterniond::FromTwoVectors(n, Vector3::UnitZ()).toRotationMatrix();
+      cMo.translation() = Vector3(u(rng), u(rng), Z);  // the plane through the object origin, at depth Z
+      host.set_scene(Pose::Identity(), inverse(cMo), Pose::Identity());
+      const SensorInstance sensor(plugin(), host, params_of(c, "constant", std::to_string(Z)));
+      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+      EXPECT_TRUE(test::rows_near(now.L_hat, test::camera_motion_interaction(sensor, host, kH), kFdRel));
+      const SensorInstance wrong(plugin(), host, params_of(c, "constant", std::to_string(1.3 * Z)));
+      EXPECT_FALSE(test::rows_near(wrong.measure(SERVOSIM_AT_CURRENT).L_hat, now.L_hat, 1e-3));
+    }
+}
+
+// A roll phi of the camera about its optical axis turns the image by -phi:
+// alpha = alpha* - phi, reported within pi/2 of alpha* (period pi).
+TEST(CameraMomentsPlugin, OrientationFollowsARollOfTheCameraWithinHalfAPeriod) {
+  for (const Case& c : kCases) {
+    FakeSensorHost host;
+    add_targets(host);
+    Pose wMcd = Pose::Identity();
+    wMcd.translation() = Vector3(0.02, -0.03, -0.9);
+    host.set_scene(Pose::Identity(), wMcd, wMcd);
+    const SensorInstance sensor(plugin(), host, {{"target", c.target}, {"features", "[alpha]"}});
+    const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+    ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
+    for (double phi = -3.1; phi <= 3.1; phi += 0.1) {
+      SCOPED_TRACE(c.target + ", roll " + std::to_string(phi));
+      Pose roll = Pose::Identity();
+      roll.linear() = Eigen::AngleAxisd(phi, Vector3::UnitZ()).toRotationMatrix();
+      host.current[host.own_frame] = wMcd * roll;
+      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+      EXPECT_NEAR(now.s(0), star.s(0) + std::remainder(-phi, kPi), 1e-9);
+      EXPECT_LE(std::abs(now.s(0) - star.s(0)), 0.5 * kPi + 1e-12);
+    }
+  }
+}
+
+struct LossCase {
+  std::string target, features;
+  Vector3 cto;        // cMo translation
+  double tilt_x;      // cMo rotation about x
+  std::string message;
+};
+
+TEST(CameraMomentsPlugin, LossOfViewIsReported) {
+  const std::vector<LossCase> cases = {
+      // vertex 1 (0.1, -0.1, 0.03) at x = (1.25 + 0.1) / 1.03 > 1.28; vertex 0 at 1.13 / 0.984 inside
+      {"poly", "[a, xg, yg, alpha]", Vector3(1.25, 0, 1), 0.0,
+       "camera_moments: target 'poly': vertex 1 is behind the camera or outside the image"},
+      {"dots", "[xg, yg]", Vector3(0, 0, -1), 0.0,
+       "camera_moments: target 'dots': point 0 is behind the camera or outside the image"},
+      // a square seen face-on, centred: mu20 = mu02, mu11 = 0
+      {"square", "[a, xg, yg, alpha]", Vector3(0, 0, 1), 0.0,
+       "camera_moments: target 'square': image_moments: orientation alpha undefined"},
+      // the camera in the square's plane: its image is a segment
+      {"square", "[a, xg, yg]", Vector3(0, 0, 1), kPi / 2, "camera_moments: target 'square': "},
+  };
+  for (const LossCase& lc : cases) {
+    SCOPED_TRACE(lc.message);
+    FakeSensorHost host;
+    add_targets(host);
+    Pose cMo = Pose::Identity();
+    cMo.linear() = Eigen::AngleAxisd(lc.tilt_x, Vector3::UnitX()).toRotationMatrix();
+    cMo.translation() = lc.cto;
+    Pose cdMo = Pose::Identity();
+    cdMo.translation() = Vector3(0.01, 0.02, 1.0);
+    host.set_scene(Pose::Identity(), inverse(cMo), inverse(cdMo));
+    const SensorInstance sensor(plugin(), host, {{"target", lc.target}, {"features", lc.features}});
+    const Measurement m = sensor.measure(SERVOSIM_AT_CURRENT);
+    EXPECT_EQ(m.status, SERVOSIM_FEATURE_LOST) << m.error;
+    EXPECT_NE(m.error.find(lc.message), std::string::npos) << "error: '" << m.error << "'";
+    if (lc.target != "square") {
+      const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+      EXPECT_EQ(star.status, SERVOSIM_OK) << star.error;
+    }
+  }
+}
+
+struct BadCase {
+  Params params;
+  std::string message;  // a substring of the error
+};
+
+TEST(CameraMomentsPlugin, BadParametersAreRefusedWithAMessage) {
+  FakeSensorHost host;
+  add_targets(host);
+  host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
+  const std::vector<BadCase> cases = {
+      {{{"target", "edges"}}, "camera_moments: target 'edges' is a segments target; expected polygon"},
+      {{{"target", "ball"}}, "camera_moments: target 'ball' is a sphere target; expected polygon"},
+      {{{"target", "nowhere"}}, "camera_moments: parameter 'target': no target 'nowhere'"},
+      {{{"depth", "current"}}, "missing required parameter 'target'"},
+      {{{"target", "poly"}, {"features", "[a, area]"}},
+       "camera_moments: parameter 'features': expected a list of a, xg, yg, alpha, got 'area'"},
+      {{{"target", "poly"}, {"features", "[xg, xg]"}}, "camera_moments: parameter 'features': 'xg' is given twice"},
+      {{{"target", "poly"}, {"moments", "[m20, m20]"}}, "camera_moments: parameter 'moments': 'm20' is given twice"},
+      {{{"target", "poly"}, {"moments", "[m3]"}}, "camera_moments: parameter 'moments': 'm3' is not a moment"},
+      {{{"target", "poly"}, {"moments", "[n20]"}}, "camera_moments: parameter 'moments': 'n20' is not a moment"},
+      {{{"target", "poly"}, {"moments", "[mu2x]"}}, "camera_moments: parameter 'moments': 'mu2x' is not a moment"},
+      {{{"target", "poly"}, {"moments", "[m44]"}}, "camera_moments: parameter 'moments': 'm44' has order 8"},
+      {{{"target", "poly"}, {"moments", "[mu10]"}}, "'mu10' is identically 0"},
+      {{{"target", "poly"}, {"moments", "[m00]"}}, "'m00' is the area: use 'a' in parameter 'features'"},
+      {{{"target", "poly"}, {"features", "[]"}}, "parameters 'features' and 'moments' are both empty"},
+      {{{"target", "poly"}, {"features", "a"}}, "parameter 'features' of plugin 'camera_moments': expected"},
+      {{{"target", "dots"}}, "camera_moments: target 'dots' is a points target: its area a = N is constant"},
+      {{{"target", "line"}, {"features", "[xg]"}},
+       "camera_moments: target 'line': its vertices or points are all on one line"},
+      {{{"target", "bent"}}, "camera_moments: target 'bent': vertex or point"},
+      {{{"target", "two"}, {"features", "[xg]"}},
+       "camera_moments: target 'two' has 2 vertices or points; expected at least 3"},
+      {{{"target", "poly"}, {"depth", "far"}}, "parameter 'depth': expected current, desired or constant, got 'far'"},
+      {{{"target", "poly"}, {"depth", "constant"}, {"depth_value", "-1"}}, "camera_moments: depth_value must be > 0"},
+      {{{"target", "poly"}, {"units", "pixels"}}, "unknown parameter 'units'"},
+  };
+  for (const BadCase& bad : cases) {
+    const test::CreateResult r = SensorInstance::try_create(plugin(), host, bad.params);
+    EXPECT_EQ(r.status, SERVOSIM_BAD_PARAMETER) << r.error;
+    EXPECT_NE(r.error.find(bad.message), std::string::npos) << "error: '" << r.error << "'\nwanted: '" << bad.message
+                                                            << "'";
+  }
+}
+
+}  // namespace
+}  // namespace servosim

@@ -1,0 +1,328 @@
+// Drives a built sensor plugin through its C ABI only, as the host does:
+// dlopen the .so, call its entry point, create() an instance over a fake
+// servosim_host whose frame poses and cameras the test chooses, then
+// measure() into host-owned buffers. Nothing of the SDK's C++ layer is used
+// on this side, so the tests see exactly what a host sees.
+#pragma once
+
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "finite_difference.hpp"
+#include "servosim/math/se3.hpp"
+#include "servosim/math/types.hpp"
+#include "servosim/plugin_abi.h"
+
+namespace servosim::test {
+
+// The host services over maps. Frame NULL names `own_frame` (the sensor's
+// camera); camera NULL names the one camera. An unknown frame or target gives
+// SERVOSIM_BAD_PARAMETER, as the real host does.
+class FakeSensorHost {
+ public:
+  FakeSensorHost() {
+    host_.struct_size = sizeof(servosim_host);
+    host_.abi_version = SERVOSIM_ABI_VERSION;
+    host_.context = this;
+    host_.time = [](void*) { return 0.0; };
+    host_.log = [](void*, int32_t, const char*) {};
+    host_.frame_pose = &frame_pose;
+    host_.target_geometry = &target_geometry;
+    host_.camera_model = &camera_model;
+    host_.cast_ray = nullptr;
+    current["world"] = desired["world"] = Pose::Identity();
+  }
+  FakeSensorHost(const FakeSensorHost&) = delete;
+  FakeSensorHost& operator=(const FakeSensorHost&) = delete;
+
+  const servosim_host* get() const { return &host_; }
+
+  // The object at wMo (it stays there at the desired configuration), the
+  // camera at wMc now and at wMcd at the desired configuration.
+  void set_scene(const Pose& wMo, const Pose& wMc, const Pose& wMcd) {
+    current[object] = desired[object] = wMo;
+    current[own_frame] = wMc;
+    desired[own_frame] = wMcd;
+  }
+
+  // A target's tagged geometry, as the scene gives it: points in the frame
+  // `body` (segments: 2 points each; sphere: the centre and `radius`).
+  struct Target {
+    int32_t kind = SERVOSIM_GEOMETRY_POINTS;  // servosim_geometry_kind
+    std::vector<Vector3> points;
+    double radius = 0.0;
+    std::string body = "object";
+  };
+  void set_target(const std::string& name, int32_t kind, const std::vector<Vector3>& points, double radius = 0.0,
+                  const std::string& body = "object") {
+    targets[name] = Target{kind, points, radius, body};
+  }
+
+  std::string own_frame = "camera";
+  std::string object = "object";
+  std::map<std::string, Pose> current, desired;
+  servosim_camera_model truth{500.0, 500.0, 640.0, 480.0, 1280, 960};
+  servosim_camera_model model = truth;
+  // target_geometry() serves these; an unknown name gives SERVOSIM_BAD_PARAMETER.
+  std::map<std::string, Target> targets;
+
+ private:
+  static FakeSensorHost& self(void* c) { return *static_cast<FakeSensorHost*>(c); }
+
+  static servosim_status frame_pose(void* c, const char* frame, int32_t at, double out[12]) {
+    FakeSensorHost& h = self(c);
+    const auto& frames = at == SERVOSIM_AT_DESIRED ? h.desired : h.current;
+    const auto it = frames.find(frame ? std::string(frame) : h.own_frame);
+    if (it == frames.end()) return SERVOSIM_BAD_PARAMETER;
+    for (int r = 0; r < 3; ++r) {
+      for (int col = 0; col < 3; ++col) out[4 * r + col] = it->second.linear()(r, col);
+      out[4 * r + 3] = it->second.translation()(r);
+    }
+    return SERVOSIM_OK;
+  }
+
+  static servosim_status target_geometry(void* c, const char* name, servosim_geometry* out) {
+    FakeSensorHost& h = self(c);
+    const auto it = name ? h.targets.find(name) : h.targets.end();
+    if (it == h.targets.end()) return SERVOSIM_BAD_PARAMETER;
+    const Target& t = it->second;
+    h.xyz_.clear();  // valid until the plugin's call returns, as the ABI says
+    for (const Vector3& p : t.points) h.xyz_.insert(h.xyz_.end(), {p.x(), p.y(), p.z()});
+    const int32_t n = static_cast<int32_t>(t.points.size());
+    out->kind = t.kind;
+    out->count = t.kind == SERVOSIM_GEOMETRY_SEGMENTS ? n / 2 : n;
+    out->xyz = h.xyz_.empty() ? nullptr : h.xyz_.data();
+    out->radius = t.radius;
+    out->body = t.body.c_str();
+    return SERVOSIM_OK;
+  }
+
+  static servosim_status camera_model(void* c, const char* camera, int32_t truth, servosim_camera_model* out) {
+    FakeSensorHost& h = self(c);
+    if (camera && std::string(camera) != h.own_frame) return SERVOSIM_BAD_PARAMETER;
+    *out = truth ? h.truth : h.model;
+    return SERVOSIM_OK;
+  }
+
+  servosim_host host_{};
+  std::vector<double> xyz_;
+};
+
+// A plugin library, loaded once per process (RTLD_LOCAL, as the loader does).
+inline const servosim_plugin& load_sensor_plugin(const char* path) {
+  static std::map<std::string, const servosim_plugin*> loaded;
+  const auto it = loaded.find(path);
+  if (it != loaded.end()) return *it->second;
+  void* handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+  if (!handle) throw std::runtime_error(std::string("dlopen failed: ") + dlerror());
+  void* symbol = dlsym(handle, SERVOSIM_ENTRY_POINT);
+  if (!symbol) throw std::runtime_error(std::string(path) + ": no entry point " + SERVOSIM_ENTRY_POINT);
+  const auto entry = reinterpret_cast<servosim_plugin_entry_fn>(symbol);
+  const servosim_plugin* plugin = entry(SERVOSIM_ABI_VERSION);
+  if (!plugin) throw std::runtime_error(std::string(path) + ": the entry point returned NULL");
+  if (plugin->abi_version != SERVOSIM_ABI_VERSION || plugin->struct_size != sizeof(servosim_plugin))
+    throw std::runtime_error(std::string(path) + ": ABI version or struct size mismatch");
+  if (plugin->kind != SERVOSIM_KIND_SENSOR) throw std::runtime_error(std::string(path) + ": not a sensor plugin");
+  loaded.emplace(path, plugin);
+  return *plugin;
+}
+
+using Params = std::vector<std::pair<std::string, std::string>>;
+
+// The result of one create() that failed (or not).
+struct CreateResult {
+  servosim_status status = SERVOSIM_OK;
+  std::string error;
+};
+
+struct Measurement {
+  servosim_status status = SERVOSIM_ERROR;
+  std::string error;
+  VectorX s;
+  MatrixX L_hat, L_true;
+  std::vector<uint8_t> valid;
+
+  bool all_valid() const {
+    for (uint8_t v : valid)
+      if (v != 1) return false;
+    return true;
+  }
+};
+
+// One plugin instance; destroyed with the object.
+class SensorInstance {
+ public:
+  SensorInstance(const servosim_plugin& plugin, const FakeSensorHost& host, const Params& params,
+                 const std::string& name = "sensor")
+      : plugin_(plugin) {
+    result_ = create(plugin, host, params, &self_, name);
+    if (result_.status != SERVOSIM_OK) throw std::runtime_error("create failed: " + result_.error);
+  }
+  ~SensorInstance() {
+    if (self_) plugin_.destroy(self_);
+  }
+  SensorInstance(const SensorInstance&) = delete;
+  SensorInstance& operator=(const SensorInstance&) = delete;
+
+  // create() alone: the status and message of a refusal (an accepted instance is destroyed at once).
+  static CreateResult try_create(const servosim_plugin& plugin, const FakeSensorHost& host, const Params& params) {
+    void* self = nullptr;
+    CreateResult r = create(plugin, host, params, &self, "sensor");
+    if (self) plugin.destroy(self);
+    return r;
+  }
+
+  int dimension() const { return plugin_.sensor.dimension(self_); }
+
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (int r = 0; r < dimension(); ++r) {
+      const char* n = plugin_.sensor.feature_name(self_, r);
+      out.push_back(n ? n : "(null)");
+    }
+    return out;
+  }
+
+  std::vector<double> periods() const {
+    std::vector<double> out;
+    for (int r = 0; r < dimension(); ++r) out.push_back(plugin_.sensor.feature_period(self_, r));
+    return out;
+  }
+
+  // measure() into fresh buffers, pre-filled with garbage so that an entry
+  // nobody writes (neither the plugin nor its SDK) shows up.
+  Measurement measure(int32_t at, bool want_L_true = true) const {
+    const int k = dimension();
+    Measurement m;
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+    VectorX s = VectorX::Constant(k, 1e300);
+    RowMajor L_hat = RowMajor::Constant(k, 6, 1e300), L_true = RowMajor::Constant(k, 6, 1e300);
+    m.valid.assign(static_cast<std::size_t>(k), 7);
+    servosim_sensor_output out{k, s.data(), L_hat.data(), want_L_true ? L_true.data() : nullptr, m.valid.data()};
+    m.status = plugin_.sensor.measure(self_, at, &out);
+    if (m.status != SERVOSIM_OK) {
+      const char* e = plugin_.last_error(self_);
+      m.error = e ? e : "";
+    }
+    m.s = s;
+    m.L_hat = L_hat;
+    if (want_L_true) m.L_true = L_true;
+    return m;
+  }
+
+ private:
+  static CreateResult create(const servosim_plugin& plugin, const FakeSensorHost& host, const Params& params,
+                             void** self, const std::string& name) {
+    std::vector<servosim_param> raw;
+    for (const auto& [key, value] : params) raw.push_back({key.c_str(), value.c_str()});
+    char error[1024] = "";
+    CreateResult r;
+    r.status = plugin.create(host.get(), name.c_str(), raw.data(), static_cast<int32_t>(raw.size()), self, error,
+                             sizeof error);
+    r.error = error;
+    return r;
+  }
+
+  const servosim_plugin& plugin_;
+  void* self_ = nullptr;
+  CreateResult result_;
+};
+
+// Central differences of s under motions of the (fake) camera along each twist
+// generator, wMc <- wMc exp(+-h xi_k): the numerical twin of L (STYLE.md rule 5).
+inline MatrixX camera_motion_interaction(const SensorInstance& sensor, FakeSensorHost& host, double h) {
+  const Pose wMc = host.current.at(host.own_frame);
+  const int k = sensor.dimension();
+  MatrixX L(k, 6);
+  for (int j = 0; j < 6; ++j) {
+    const Vector6 xi = Vector6::Unit(j);
+    host.current[host.own_frame] = wMc * se3_exp(h * xi);
+    const Measurement plus = sensor.measure(SERVOSIM_AT_CURRENT, false);
+    host.current[host.own_frame] = wMc * se3_exp(-h * xi);
+    const Measurement minus = sensor.measure(SERVOSIM_AT_CURRENT, false);
+    EXPECT_EQ(plus.status, SERVOSIM_OK) << plus.error;
+    EXPECT_EQ(minus.status, SERVOSIM_OK) << minus.error;
+    L.col(j) = (plus.s - minus.s) / (2.0 * h);
+  }
+  host.current[host.own_frame] = wMc;
+  return L;
+}
+
+// matrices_near row by row, each row's tolerance relative to its own size:
+// |analytic - numeric| <= rel * max |analytic row| in every row (for features
+// of very different magnitudes, e.g. moments of several orders).
+inline ::testing::AssertionResult rows_near(const MatrixX& analytic, const MatrixX& numeric, double rel) {
+  if (analytic.rows() != numeric.rows() || analytic.cols() != numeric.cols())
+    return matrices_near(analytic, numeric, 0.0);
+  for (Eigen::Index r = 0; r < analytic.rows(); ++r) {
+    const double scale = analytic.row(r).cwiseAbs().maxCoeff();
+    const double err = (analytic.row(r) - numeric.row(r)).cwiseAbs().maxCoeff();
+    if (!(err <= rel * scale) || !analytic.row(r).allFinite())
+      return ::testing::AssertionFailure() << "row " << r << ": max |analytic - numeric| = " << err << " > " << rel
+                                           << " * " << scale << "\nanalytic:\n"
+                                           << analytic << "\nnumeric:\n"
+                                           << numeric;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// A configuration of the fake world: object, current and desired camera.
+struct ViewingScene {
+  Pose wMo, wMc, wMcd;
+};
+
+// `count` random scenes from a fixed seed: the object anywhere in the world,
+// both cameras looking at it (test::random_viewing_pose: depth 0.6-1.5 m,
+// tilt <= 0.5 rad), the current one also rolled about its optical axis by up
+// to 2 rad, so that theta of c*Rc stays below 3 rad < pi. Then four scenes
+// with the current camera at, or within a tiny rotation of, the desired one
+// (theta = 0, 1e-9, 1e-5, 5e-3: the series branches of thetaU and L_omega).
+inline std::vector<ViewingScene> viewing_scenes(unsigned stream, int count = 25) {
+  auto rng = seeded_rng(stream);
+  std::uniform_real_distribution<double> t(-1.0, 1.0), a(-2.0, 2.0);
+  const auto roll = [](double angle) {
+    Pose M = Pose::Identity();
+    M.linear() = Eigen::AngleAxisd(angle, Vector3::UnitZ()).toRotationMatrix();
+    return M;
+  };
+  std::vector<ViewingScene> out;
+  for (int i = 0; i < count; ++i) {
+    ViewingScene s;
+    s.wMo = Pose::Identity();
+    s.wMo.linear() = random_rotation(rng);
+    s.wMo.translation() = Vector3(t(rng), t(rng), t(rng));
+    const Pose cdMo = random_viewing_pose(rng);
+    const Pose cMo = roll(a(rng)) * random_viewing_pose(rng);
+    s.wMcd = s.wMo * inverse(cdMo);
+    s.wMc = s.wMo * inverse(cMo);
+    out.push_back(s);
+  }
+  for (double theta : {0.0, 1e-9, 1e-5, 5e-3}) {
+    ViewingScene s;
+    s.wMo = Pose::Identity();
+    s.wMo.translation() = Vector3(t(rng), t(rng), t(rng));
+    s.wMcd = s.wMo * inverse(random_viewing_pose(rng));
+    Pose cdMc = Pose::Identity();
+    cdMc.linear() = Eigen::AngleAxisd(theta, Vector3(0.2, -0.4, 0.9).normalized()).toRotationMatrix();
+    cdMc.translation() = Vector3(0.02, -0.03, 0.05);
+    s.wMc = s.wMcd * cdMc;
+    out.push_back(s);
+  }
+  return out;
+}
+
+// thetaU of a rotation through Eigen's AngleAxis: independent of servosim's
+// theta_u_from_rotation. theta in [0, pi].
+inline Vector3 reference_theta_u(const Matrix3& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace servosim::test
