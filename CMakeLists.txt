@@ -21,7 +21,11 @@ include(ServosimTargets)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+add_subdirectory(plugins/sdk)
 add_subdirectory(engine)
+add_subdirectory(sensors)
+add_subdirectory(plugins/controllers)
+include(ServosimInstall)  # install rules + servosim package config (cmake/ServosimInstall.cmake)
 
 if(SERVOSIM_BUILD_TESTS)
   enable_testing()

@@ -17,6 +17,12 @@ endfunction()
 
 add_subdirectory(math)
 add_subdirectory(vs)
+add_subdirectory(scene)
+add_subdirectory(output)
+add_subdirectory(host)
+add_subdirectory(plugins)
+add_subdirectory(sensors)
+add_subdirectory(world)
 
 if(SERVOSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -1,0 +1,9 @@
+find_package(CLI11 REQUIRED)
+
+add_executable(servosim main.cpp run_outputs.cpp)
+target_link_libraries(servosim PRIVATE servosim_host servosim_output CLI11::CLI11)
+servosim_defaults(servosim)
+# Built plugins land in ${CMAKE_BINARY_DIR}/plugins; the loader searches there
+# when the program runs from this build tree.
+set_target_properties(servosim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+install(TARGETS servosim RUNTIME DESTINATION bin)

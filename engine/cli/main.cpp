@@ -1,0 +1,135 @@
+// servosim: the command line. `servosim --help` lists the commands.
+//
+// Exit codes: 0 the task converged (or the command succeeded), 1 the task did
+// not converge, 2 bad input (scene, plugin, parameters, arguments).
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "run_outputs.hpp"
+#include "servosim/host/plugin_resolver.hpp"
+#include "servosim/host/simulation.hpp"
+#include "servosim/loader/plugin_error.hpp"
+#include "servosim/loader/plugin_list.hpp"
+#include "servosim/scene/scene_error.hpp"
+#include "servosim/scene/scene_loader.hpp"
+
+namespace {
+
+using namespace servosim;
+
+constexpr int kConverged = 0;
+constexpr int kNotConverged = 1;
+constexpr int kBadInput = 2;
+
+struct Options {
+  std::string scene;
+  std::string out;
+  std::vector<std::string> plugin_path;
+  bool quiet = false;
+  bool no_plots = false;
+};
+
+void print_progress(const host::RunResult& r, long max_iterations) {
+  const auto n = r.log.num_rows();
+  if (n == 0) return;
+  std::fprintf(stderr, "\r  iteration %6zu / %ld   t = %8.2f s   |s - s*| = %.3e  ", n, max_iterations,
+               r.log(n - 1, 1), r.log(n - 1, 2));
+  std::fflush(stderr);
+}
+
+int run(const Options& opt) {
+  scene::Scene scene = scene::load_scene(opt.scene);
+  if (opt.no_plots) scene.output.plots = false;
+  const loader::PluginRegistry registry = host::registry_for(scene, opt.plugin_path);
+  host::Simulation sim(scene, host::registry_resolver(registry));
+  const std::string out = opt.out.empty() ? "out/" + scene.name : opt.out;
+  if (!opt.quiet) std::cout << "servosim: running " << scene.name << " (" << opt.scene << ")\n";
+  const bool tty = !opt.quiet && isatty(STDERR_FILENO);
+  const auto progress = [&](const host::RunResult& r) { print_progress(r, scene.stop.max_iterations); };
+  const host::RunResult& result = tty ? sim.run(progress) : sim.run();
+  if (tty) std::fprintf(stderr, "\r%80s\r", "");
+  const auto written = cli::write_run_outputs(sim, out);
+  const output::Summary& s = result.summary;
+  if (!opt.quiet) {
+    std::cout << (s.converged ? "converged" : "NOT converged (" + s.reason + ")") << " after " << s.iterations
+              << " iterations, t = " << s.time_s << " s\n"
+              << "  final |s - s*| = " << s.final_error_norm << ", pose error " << s.final_translation_error_m * 1000.0
+              << " mm, " << s.final_rotation_error_deg << " deg\n";
+    if (!s.message.empty()) std::cout << "  " << s.message << "\n";
+    for (const auto& m : result.messages) std::cout << "  plugin: " << m << "\n";
+    std::cout << "wrote:\n";
+    for (const auto& w : written) std::cout << "  " << w << "\n";
+  }
+  return s.converged ? kConverged : kNotConverged;
+}
+
+int check(const Options& opt) {
+  const scene::Scene scene = scene::load_scene(opt.scene);
+  const loader::PluginRegistry registry = host::registry_for(scene, opt.plugin_path);
+  // Building the simulation resolves every plugin, validates its parameters,
+  // creates the instances and measures s*: everything but the run.
+  host::Simulation sim(scene, host::registry_resolver(registry));
+  std::cout << opt.scene << ": OK (" << scene.sensors.size() << " sensor(s), " << sim.s_star().size()
+            << " features, controller " << scene.controller.plugin << ")\n";
+  return 0;
+}
+
+int plugins(const Options& opt) {
+  std::vector<std::string> first = opt.plugin_path;
+  const loader::PluginRegistry registry(loader::PluginRegistry::default_search_path(first));
+  std::cout << loader::format_plugin_list(registry);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"servosim: a headless simulator for visual and multi-sensor servoing"};
+  app.set_version_flag("--version", "servosim 0.1.0");
+  app.require_subcommand(1);
+  Options opt;
+
+  CLI::App* run_cmd = app.add_subcommand("run", "Run a scene headless; write log.csv, summary.json and plots");
+  run_cmd->add_option("scene", opt.scene, "Scene file (YAML)")->required()->check(CLI::ExistingFile);
+  run_cmd->add_option("-o,--out", opt.out, "Output directory (default: out/<scene name>)");
+  run_cmd->add_flag("-q,--quiet", opt.quiet, "Print nothing but errors");
+  run_cmd->add_flag("--no-plots", opt.no_plots, "Do not write the PNG plots");
+  run_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
+
+  CLI::App* check_cmd = app.add_subcommand("check", "Validate a scene and its plugins without running it");
+  check_cmd->add_option("scene", opt.scene, "Scene file (YAML)")->required()->check(CLI::ExistingFile);
+  check_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
+
+  CLI::App* plugins_cmd = app.add_subcommand("plugins", "List the plugins found, their kind, version and parameters");
+  plugins_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kBadInput;
+  }
+
+  try {
+    if (*run_cmd) return run(opt);
+    if (*check_cmd) return check(opt);
+    if (*plugins_cmd) return plugins(opt);
+  } catch (const scene::SceneError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const host::SetupError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const loader::PluginError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kBadInput;
+  }
+  return kBadInput;
+}

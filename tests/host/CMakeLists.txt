@@ -1,0 +1,21 @@
+# tests/host: whole runs through the Simulation (scene file -> plugins -> loop),
+# with the plugins built in this tree, and the servosim command itself.
+set(HOST_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+foreach(fixture faulty_sensor faulty_controller)
+  servosim_add_plugin(host_fixture_${fixture} SOURCES fixtures/${fixture}.cpp OUTPUT_NAME ${fixture}
+                      OUTPUT_DIRECTORY ${HOST_FIXTURE_DIR} NO_INSTALL)
+endforeach()
+
+set(host_defines SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERVOSIM_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
+                 SERVOSIM_TEST_FIXTURE_DIR="${HOST_FIXTURE_DIR}" SERVOSIM_CLI="$<TARGET_FILE:servosim>")
+
+# servosim_host_test(<name> <plugins the runs load>...)
+function(servosim_host_test name)
+  servosim_add_test(host_${name} ${name}.cpp LIBS servosim_host servosim_scene servosim_math)
+  target_compile_definitions(host_${name} PRIVATE ${host_defines})
+  add_dependencies(host_${name} ${ARGN})
+endfunction()
+
+servosim_host_test(closed_loop_test camera_points pose3d regulator)
+servosim_host_test(plugin_faults_test camera_points regulator host_fixture_faulty_sensor host_fixture_faulty_controller)
+servosim_host_test(cli_test servosim camera_points pose3d regulator)
