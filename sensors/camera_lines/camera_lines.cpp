@@ -40,44 +40,13 @@
 #include <string>
 #include <vector>
 
+#include "angles.hpp"
 #include "ideal_camera.hpp"
+#include "sensor_params.hpp"
 #include "servosim/vs/line_feature.hpp"
 
 namespace servosim::sensors {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-// The representative angle + period k in (ref - period/2, ref + period/2].
-double near_angle(double angle, double ref, double period) {
-  return angle - period * std::ceil((angle - ref - 0.5 * period) / period);
-}
-
-const char* kind_name(sdk::GeometryKind kind) {
-  switch (kind) {
-    case sdk::GeometryKind::Points: return "points";
-    case sdk::GeometryKind::Segments: return "segments";
-    case sdk::GeometryKind::Polygon: return "polygon";
-    case sdk::GeometryKind::Sphere: return "sphere";
-  }
-  return "unknown";
-}
-
-// True normalized coordinates -> measured ones: x_m = kx x + bx, y_m = ky y + by.
-struct ModelMap {
-  double kx = 1.0, ky = 1.0, bx = 0.0, by = 0.0;
-
-  ModelMap(const Intrinsics& truth, const Intrinsics& model)
-      : kx(truth.fx / model.fx),
-        ky(truth.fy / model.fy),
-        bx((truth.cx - model.cx) / model.fx),
-        by((truth.cy - model.cy) / model.fy) {}
-
-  // 1/Z = A x + B y + C in measured coordinates: (A, B, C) K^-1.
-  InverseDepthPlane plane(const InverseDepthPlane& p) const {
-    return {p.A / kx, p.B / ky, p.C - p.A * bx / kx - p.B * by / ky};
-  }
-};
 
 // A line in measured coordinates and the Jacobian of (rho, theta) -> (rho_m, theta_m).
 struct MappedLine {
@@ -104,13 +73,13 @@ class CameraLines : public sdk::Sensor {
  public:
   explicit CameraLines(const sdk::Context& ctx)
       : camera_(ctx),
-        map_(camera_.truth(), camera_.model()),
+        map_(camera_.model_map()),
         target_(ctx.string("target")),
-        geometry_(read_geometry(ctx, target_)),
+        geometry_(read_target_geometry(ctx, "camera_lines", target_)),
         depth_(parse_depth_choice(ctx.string("depth"))),
         depth_value_(ctx.number("depth_value")) {
     if (geometry_.kind != sdk::GeometryKind::Segments)
-      throw std::invalid_argument("camera_lines: target '" + target_ + "' is a " + kind_name(geometry_.kind) +
+      throw std::invalid_argument("camera_lines: target '" + target_ + "' is a " + geometry_kind_name(geometry_.kind) +
                                   " target; expected segments (3-D lines, 2 end points each)");
     if (geometry_.points.empty() || geometry_.points.size() % 2 != 0)
       throw std::invalid_argument("camera_lines: target '" + target_ + "' has no segment");
@@ -118,8 +87,7 @@ class CameraLines : public sdk::Sensor {
       if (!((geometry_.points[2 * i + 1] - geometry_.points[2 * i]).norm() > 0.0))
         throw std::invalid_argument("camera_lines: target '" + target_ + "': segment " + std::to_string(i) +
                                     " has two equal end points (no line)");
-    if (depth_ == DepthChoice::Constant && !(depth_value_ > 0.0))
-      throw std::invalid_argument("camera_lines: depth_value must be > 0 (got " + std::to_string(depth_value_) + ")");
+    check_depth_value("camera_lines", depth_, depth_value_);
   }
 
   int dimension() const override { return 2 * static_cast<int>(lines()); }
@@ -168,14 +136,6 @@ class CameraLines : public sdk::Sensor {
   }
 
  private:
-  static sdk::TargetGeometry read_geometry(const sdk::Context& ctx, const std::string& target) {
-    try {
-      return ctx.target_geometry(target);
-    } catch (const sdk::Error& e) {
-      throw std::invalid_argument("camera_lines: parameter 'target': no target '" + target + "' (" + e.what() + ")");
-    }
-  }
-
   std::size_t lines() const { return geometry_.points.size() / 2; }
 
   // The true image of line i seen from cMo, or nothing when it passes through

@@ -41,49 +41,19 @@
 #include <string>
 #include <vector>
 
+#include "angles.hpp"
 #include "ideal_camera.hpp"
+#include "sensor_params.hpp"
 #include "servosim/vs/image_moments.hpp"
 
 namespace servosim::sensors {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double near_angle(double angle, double ref, double period) {
-  return angle - period * std::ceil((angle - ref - 0.5 * period) / period);
-}
-
-const char* kind_name(sdk::GeometryKind kind) {
-  switch (kind) {
-    case sdk::GeometryKind::Points: return "points";
-    case sdk::GeometryKind::Segments: return "segments";
-    case sdk::GeometryKind::Polygon: return "polygon";
-    case sdk::GeometryKind::Sphere: return "sphere";
-  }
-  return "unknown";
-}
 
 double binomial(int n, int k) {
   double c = 1.0;
   for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;
   return c;
 }
-
-// True normalized coordinates -> measured ones: x_m = kx x + bx, y_m = ky y + by.
-struct ModelMap {
-  double kx = 1.0, ky = 1.0, bx = 0.0, by = 0.0;
-
-  ModelMap(const Intrinsics& truth, const Intrinsics& model)
-      : kx(truth.fx / model.fx),
-        ky(truth.fy / model.fy),
-        bx((truth.cx - model.cx) / model.fx),
-        by((truth.cy - model.cy) / model.fy) {}
-
-  // 1/Z = A x + B y + C in measured coordinates: (A, B, C) K^-1.
-  InverseDepthPlane plane(const InverseDepthPlane& p) const {
-    return {p.A / kx, p.B / ky, p.C - p.A * bx / kx - p.B * by / ky};
-  }
-};
 
 enum class RowKind { Area, Xg, Yg, Alpha, Raw, Centred };
 
@@ -133,23 +103,21 @@ class CameraMoments : public sdk::Sensor {
  public:
   explicit CameraMoments(const sdk::Context& ctx)
       : camera_(ctx),
-        map_(camera_.truth(), camera_.model()),
+        map_(camera_.model_map()),
         target_(ctx.string("target")),
-        geometry_(read_geometry(ctx, target_)),
+        geometry_(read_target_geometry(ctx, "camera_moments", target_)),
         depth_(parse_depth_choice(ctx.string("depth"))),
         depth_value_(ctx.number("depth_value")) {
     const std::string who = "camera_moments: target '" + target_ + "'";
     if (geometry_.kind != sdk::GeometryKind::Polygon && geometry_.kind != sdk::GeometryKind::Points)
-      throw std::invalid_argument(who + " is a " + kind_name(geometry_.kind) +
+      throw std::invalid_argument(who + " is a " + geometry_kind_name(geometry_.kind) +
                                   " target; expected polygon (a planar region) or points (discrete moments)");
     region_ = geometry_.kind == sdk::GeometryKind::Polygon;
     if (geometry_.points.size() < 3)
       throw std::invalid_argument(who + " has " + std::to_string(geometry_.points.size()) +
                                   " vertices or points; expected at least 3");
     fit_plane(who);
-    if (depth_ == DepthChoice::Constant && !(depth_value_ > 0.0))
-      throw std::invalid_argument("camera_moments: depth_value must be > 0 (got " + std::to_string(depth_value_) +
-                                  ")");
+    check_depth_value("camera_moments", depth_, depth_value_);
 
     std::set<std::string> seen;
     const auto add = [&](Row row, const char* param) {
@@ -184,15 +152,6 @@ class CameraMoments : public sdk::Sensor {
   }
 
  private:
-  static sdk::TargetGeometry read_geometry(const sdk::Context& ctx, const std::string& target) {
-    try {
-      return ctx.target_geometry(target);
-    } catch (const sdk::Error& e) {
-      throw std::invalid_argument("camera_moments: parameter 'target': no target '" + target + "' (" + e.what() +
-                                  ")");
-    }
-  }
-
   // The plane of best fit of the vertices (or points), body frame; refuses
   // collinear or non-coplanar geometry (L assumes one plane).
   void fit_plane(const std::string& who) {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ideal_camera.hpp"
+#include "sensor_params.hpp"
 #include "servosim/vs/point_feature.hpp"
 
 namespace servosim::sensors {
@@ -29,8 +30,7 @@ class CameraPoints : public sdk::Sensor {
       throw std::invalid_argument("camera_points: desired_target has " +
                                   std::to_string(desired_geometry_.points.size()) + " points, target '" + target_ +
                                   "' has " + std::to_string(geometry_.points.size()));
-    if (depth_ == DepthChoice::Constant && !(depth_value_ > 0.0))
-      throw std::invalid_argument("camera_points: depth_value must be > 0 (got " + std::to_string(depth_value_) + ")");
+    check_depth_value("camera_points", depth_, depth_value_);
   }
 
   int dimension() const override { return 2 * static_cast<int>(geometry_.points.size()); }

@@ -27,57 +27,30 @@
 #include <string>
 
 #include "ideal_camera.hpp"
+#include "sensor_params.hpp"
 #include "servosim/vs/image_moments.hpp"
 #include "servosim/vs/sphere_feature.hpp"
 
 namespace servosim::sensors {
 namespace {
 
-const char* kind_name(sdk::GeometryKind kind) {
-  switch (kind) {
-    case sdk::GeometryKind::Points: return "points";
-    case sdk::GeometryKind::Segments: return "segments";
-    case sdk::GeometryKind::Polygon: return "polygon";
-    case sdk::GeometryKind::Sphere: return "sphere";
-  }
-  return "unknown";
-}
-
-// True normalized coordinates -> measured ones: x_m = kx x + bx, y_m = ky y + by.
-struct ModelMap {
-  double kx = 1.0, ky = 1.0, bx = 0.0, by = 0.0;
-
-  ModelMap(const Intrinsics& truth, const Intrinsics& model)
-      : kx(truth.fx / model.fx),
-        ky(truth.fy / model.fy),
-        bx((truth.cx - model.cx) / model.fx),
-        by((truth.cy - model.cy) / model.fy) {}
-
-  // 1/Z = A x + B y + C in measured coordinates: (A, B, C) K^-1.
-  InverseDepthPlane plane(const InverseDepthPlane& p) const {
-    return {p.A / kx, p.B / ky, p.C - p.A * bx / kx - p.B * by / ky};
-  }
-};
-
 class CameraSphere : public sdk::Sensor {
  public:
   explicit CameraSphere(const sdk::Context& ctx)
       : camera_(ctx),
-        map_(camera_.truth(), camera_.model()),
-        truth_(ctx.true_camera_model()),
+        map_(camera_.model_map()),
         target_(ctx.string("target")),
-        geometry_(read_geometry(ctx, target_)),
+        geometry_(read_target_geometry(ctx, "camera_sphere", target_)),
         depth_(parse_depth_choice(ctx.string("depth"))),
         depth_value_(ctx.number("depth_value")) {
     if (geometry_.kind != sdk::GeometryKind::Sphere)
-      throw std::invalid_argument("camera_sphere: target '" + target_ + "' is a " + kind_name(geometry_.kind) +
+      throw std::invalid_argument("camera_sphere: target '" + target_ + "' is a " + geometry_kind_name(geometry_.kind) +
                                   " target; expected sphere (centre and radius)");
     if (geometry_.points.size() != 1 || !(geometry_.radius > 0.0) || !std::isfinite(geometry_.radius))
       throw std::invalid_argument("camera_sphere: target '" + target_ +
                                   "': expected one centre and a radius > 0 (got " + std::to_string(geometry_.radius) +
                                   ")");
-    if (depth_ == DepthChoice::Constant && !(depth_value_ > 0.0))
-      throw std::invalid_argument("camera_sphere: depth_value must be > 0 (got " + std::to_string(depth_value_) + ")");
+    check_depth_value("camera_sphere", depth_, depth_value_);
   }
 
   int dimension() const override { return 3; }
@@ -89,15 +62,16 @@ class CameraSphere : public sdk::Sensor {
 
   void measure(sdk::At at, sdk::SensorOutput& out) override {
     const SphereImage im = image_at(at, "");
+    const sdk::CameraModel& truth = camera_.true_model();
     const double xr = 2.0 * std::sqrt(im.n20), yr = 2.0 * std::sqrt(im.n02);  // half-extents of the ellipse
-    const double u0 = truth_.cx + truth_.fx * (im.xg - xr), u1 = truth_.cx + truth_.fx * (im.xg + xr);
-    const double v0 = truth_.cy + truth_.fy * (im.yg - yr), v1 = truth_.cy + truth_.fy * (im.yg + yr);
-    if (!(u0 >= 0.0 && u1 < truth_.width && v0 >= 0.0 && v1 < truth_.height))
+    const double u0 = truth.cx + truth.fx * (im.xg - xr), u1 = truth.cx + truth.fx * (im.xg + xr);
+    const double v0 = truth.cy + truth.fy * (im.yg - yr), v1 = truth.cy + truth.fy * (im.yg + yr);
+    if (!(u0 >= 0.0 && u1 < truth.width && v0 >= 0.0 && v1 < truth.height))
       throw sdk::Error(SERVOSIM_FEATURE_LOST,
                        "camera_sphere: target '" + target_ + "': its image (pixels u in [" + std::to_string(u0) + ", " +
                            std::to_string(u1) + "], v in [" + std::to_string(v0) + ", " + std::to_string(v1) +
-                           "]) is not entirely inside the " + std::to_string(truth_.width) + " x " +
-                           std::to_string(truth_.height) + " image");
+                           "]) is not entirely inside the " + std::to_string(truth.width) + " x " +
+                           std::to_string(truth.height) + " image");
 
     const double kx = map_.kx, ky = map_.ky;
     const double a = kx * ky * im.a, xg = kx * im.xg + map_.bx, yg = ky * im.yg + map_.by;
@@ -117,14 +91,6 @@ class CameraSphere : public sdk::Sensor {
   }
 
  private:
-  static sdk::TargetGeometry read_geometry(const sdk::Context& ctx, const std::string& target) {
-    try {
-      return ctx.target_geometry(target);
-    } catch (const sdk::Error& e) {
-      throw std::invalid_argument("camera_sphere: parameter 'target': no target '" + target + "' (" + e.what() + ")");
-    }
-  }
-
   // The true image ellipse at `at`; FEATURE_LOST when the sphere has none.
   SphereImage image_at(sdk::At at, const char* where) const {
     const Vector3 cX0 = camera_.cMf(geometry_.body, at) * geometry_.points[0];
@@ -137,7 +103,6 @@ class CameraSphere : public sdk::Sensor {
 
   IdealCamera camera_;
   ModelMap map_;
-  sdk::CameraModel truth_;
   std::string target_;
   sdk::TargetGeometry geometry_;
   DepthChoice depth_;

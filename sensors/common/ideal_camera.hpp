@@ -1,28 +1,27 @@
 // What the camera sensor plugins share in `ideal` measurement mode: exact
 // projection of a target's tagged geometry through the world's true camera,
-// measured back through the controller's (possibly wrong) camera model, and
-// the choice of the depth used in L-hat.
+// measured back through the controller's (possibly wrong) camera model
+// (model_map.hpp), and the camera's exact poses.
 #pragma once
 
 #include <string>
 
+#include "model_map.hpp"
+#include "sensor_params.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/sdk.hpp"
 #include "servosim/vs/feature.hpp"
 
 namespace servosim::sensors {
 
-// The depth a sensor puts into its L-hat (the scene's `depth` parameter).
-enum class DepthChoice { Current, Desired, Constant };
-
-inline DepthChoice parse_depth_choice(const std::string& text) {
-  if (text == "current") return DepthChoice::Current;
-  if (text == "desired") return DepthChoice::Desired;
-  if (text == "constant") return DepthChoice::Constant;
-  throw std::invalid_argument("parameter 'depth': expected current, desired or constant, got '" + text + "'");
-}
-
 inline Intrinsics to_intrinsics(const sdk::CameraModel& m) { return {m.fx, m.fy, m.cx, m.cy}; }
+
+// c*Mc = inverse(wMc*) wMc, wMc* the desired pose of the sensor's camera, from
+// wMc at `at`; exactly I at the desired configuration, so that the features
+// that vanish there are exactly 0 in s*.
+inline Pose cdMc_at(const sdk::Context& ctx, sdk::At at, const Pose& wMc) {
+  return at == sdk::At::Desired ? Pose::Identity() : inverse(ctx.frame_pose({}, sdk::At::Desired)) * wMc;
+}
 
 class IdealCamera {
  public:
@@ -48,6 +47,10 @@ class IdealCamera {
 
   const Intrinsics truth() const { return to_intrinsics(truth_); }
   const Intrinsics model() const { return to_intrinsics(model_); }
+  // x_measured as an affine map of x_true.
+  ModelMap model_map() const { return ModelMap(truth(), model()); }
+  // The true camera with its image size, for checks in pixels.
+  const sdk::CameraModel& true_model() const { return truth_; }
 
  private:
   const sdk::Context& ctx_;

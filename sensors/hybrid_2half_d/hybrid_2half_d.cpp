@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "ideal_camera.hpp"
+#include "sensor_params.hpp"
 #include "servosim/math/theta_u.hpp"
 #include "servosim/vs/hybrid_2half_d.hpp"
 
@@ -39,14 +40,6 @@ Variant parse_variant(const std::string& text) {
   if (text == "cstar_t_c_xy_thetauz") return Variant::CstarTcXyThetaUz;
   throw std::invalid_argument(
       "hybrid_2half_d: parameter 'variant': expected xy_logz_thetau or cstar_t_c_xy_thetauz, got '" + text + "'");
-}
-
-DepthChoice parse_depth(const std::string& text) {
-  try {
-    return parse_depth_choice(text);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("hybrid_2half_d: ") + e.what());
-  }
 }
 
 std::string text_of(double value) {
@@ -69,21 +62,16 @@ class Hybrid2HalfD : public sdk::Sensor {
   explicit Hybrid2HalfD(const sdk::Context& ctx)
       : ctx_(ctx),
         camera_(ctx),
+        map_(camera_.model_map()),
         object_(ctx.string("object")),
         variant_(parse_variant(ctx.string("variant"))),
         oP_(parse_point(ctx.numbers("point"))),
-        depth_(parse_depth(ctx.string("depth"))),
+        depth_(parse_depth_choice(ctx.string("depth"), "hybrid_2half_d")),
         depth_value_(ctx.number("depth_value")) {
     if (depth_ == DepthChoice::Constant && !(depth_value_ > 0.0 && std::isfinite(depth_value_)))
       throw std::invalid_argument("hybrid_2half_d: parameter 'depth_value': must be > 0 with depth: constant, got " +
                                   text_of(depth_value_));
-    if (object_.empty())
-      throw std::invalid_argument("hybrid_2half_d: parameter 'object': expected a frame name, got ''");
-    try {  // an unknown frame fails here, at creation, not in the first measure()
-      ctx.frame_pose(object_, sdk::At::Current);
-    } catch (const sdk::Error& e) {
-      throw std::invalid_argument("hybrid_2half_d: parameter 'object': no frame '" + object_ + "' (" + e.what() + ")");
-    }
+    check_object_frame(ctx, "hybrid_2half_d", object_);
   }
 
   int dimension() const override { return 6; }
@@ -97,8 +85,7 @@ class Hybrid2HalfD : public sdk::Sensor {
   void measure(sdk::At at, sdk::SensorOutput& out) override {
     const Pose wMc = ctx_.frame_pose({}, at);
     const Pose cMo = inverse(wMc) * ctx_.frame_pose(object_, at);
-    // c*Mc; exactly I at the desired configuration.
-    const Pose cdMc = at == sdk::At::Desired ? Pose::Identity() : inverse(ctx_.frame_pose({}, sdk::At::Desired)) * wMc;
+    const Pose cdMc = cdMc_at(ctx_, at, wMc);
     const Vector3 theta_u = theta_u_from_rotation(cdMc.linear());  // [6.44]
 
     const Vector3 cP = cMo * oP_;
@@ -114,8 +101,6 @@ class Hybrid2HalfD : public sdk::Sensor {
     const Eigen::Vector2d x_L = point_ok ? x : Eigen::Vector2d::Zero();
     const double Z_L = point_ok ? Z_hat : 1.0;
     const double Z_true = in_front ? cP.z() : 1.0;
-    const Intrinsics truth = camera_.truth(), model = camera_.model();
-    const Eigen::Vector2d scale(truth.fx / model.fx, truth.fy / model.fy);  // dx/dx_true, dy/dy_true
 
     int xy = 0;  // first row of (x, y)
     if (variant_ == Variant::XyLogzThetaU) {
@@ -130,8 +115,8 @@ class Hybrid2HalfD : public sdk::Sensor {
       if (out.wants_L_true()) out.L_true = hybrid_2half_d_translation_interaction(cdMc.linear(), x_true, Z_true);
     }
     if (out.wants_L_true()) {
-      out.L_true.row(xy) *= scale.x();
-      out.L_true.row(xy + 1) *= scale.y();
+      out.L_true.row(xy) *= map_.kx;  // dx/dx_true
+      out.L_true.row(xy + 1) *= map_.ky;
     }
     if (!point_ok) {
       invalidate(out, xy);
@@ -149,6 +134,7 @@ class Hybrid2HalfD : public sdk::Sensor {
 
   const sdk::Context& ctx_;
   IdealCamera camera_;
+  ModelMap map_;
   std::string object_;
   Variant variant_;
   Vector3 oP_;  // the characteristic point, object frame

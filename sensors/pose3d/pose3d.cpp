@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "ideal_camera.hpp"
+#include "sensor_params.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/sdk.hpp"
 #include "servosim/vs/pose_features.hpp"
@@ -50,12 +52,7 @@ class Pose3d : public sdk::Sensor {
         rotation_(parse_rotation(ctx.string("rotation"))) {
     if (translation_ == Translation::None && rotation_ == Rotation::None)
       throw std::invalid_argument("pose3d: parameters 'translation' and 'rotation' are both 'none': nothing to measure");
-    if (object_.empty()) throw std::invalid_argument("pose3d: parameter 'object': expected a frame name, got ''");
-    try {  // an unknown frame fails here, at creation, not in the first measure()
-      ctx.frame_pose(object_, sdk::At::Current);
-    } catch (const sdk::Error& e) {
-      throw std::invalid_argument("pose3d: parameter 'object': no frame '" + object_ + "' (" + e.what() + ")");
-    }
+    check_object_frame(ctx, "pose3d", object_);
   }
 
   int dimension() const override {
@@ -71,8 +68,7 @@ class Pose3d : public sdk::Sensor {
   void measure(sdk::At at, sdk::SensorOutput& out) override {
     const Pose wMc = ctx_.frame_pose({}, at);
     const Pose cMo = inverse(wMc) * ctx_.frame_pose(object_, at);
-    // c*Mc; exactly I at the desired configuration.
-    const Pose cdMc = at == sdk::At::Desired ? Pose::Identity() : inverse(ctx_.frame_pose({}, sdk::At::Desired)) * wMc;
+    const Pose cdMc = cdMc_at(ctx_, at, wMc);
 
     int row = 0;
     if (translation_ != Translation::None) {

@@ -11,11 +11,11 @@ set(host_defines SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERVOSIM_TEST_SCENE
 
 # servosim_host_test(<name> <plugins the runs load>...)
 function(servosim_host_test name)
-  servosim_add_test(host_${name} ${name}.cpp LIBS servosim_host servosim_scene servosim_math)
+  servosim_add_test(host_${name} ${name}.cpp LIBS servosim_host servosim_scene servosim_vs servosim_math)
   target_compile_definitions(host_${name} PRIVATE ${host_defines})
   add_dependencies(host_${name} ${ARGN})
 endfunction()
 
-servosim_host_test(closed_loop_test camera_points pose3d regulator)
+servosim_host_test(closed_loop_test camera_points camera_lines camera_moments camera_sphere pose3d regulator tracking hybrid)
 servosim_host_test(plugin_faults_test camera_points regulator host_fixture_faulty_sensor host_fixture_faulty_controller)
 servosim_host_test(cli_test servosim camera_points pose3d regulator)

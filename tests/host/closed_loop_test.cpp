@@ -9,8 +9,13 @@
 
 #include "servosim/host/plugin_resolver.hpp"
 #include "servosim/host/simulation.hpp"
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include "servosim/math/linalg.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/scene/scene_loader.hpp"
+#include "servosim/vs/point_feature.hpp"
 
 namespace servosim {
 namespace {
@@ -66,6 +71,33 @@ TEST_P(Pbvs, ErrorDecaysExponentially) {
     ASSERT_NEAR(e[i + 1] / e[i], expected, 0.01 * expected) << "iteration " << i << ", |e| = " << e[i];
 }
 
+// With the exact L and C = I, de/dt = -lambda e: the error keeps its
+// direction in feature space (up to the O(dt) effect of holding the twist over
+// a period). A stricter check than the ratio: an L moved into the wrong frame
+// turns e away from its initial direction.
+TEST_P(Pbvs, ErrorKeepsItsDirection) {
+  const ServoRun r = run_scene(kScenes + GetParam());
+  ASSERT_TRUE(r.result.summary.converged) << r.result.summary.reason;
+  const auto& log = r.result.log;
+  std::vector<std::size_t> cols;
+  for (std::size_t c = 0; c < log.num_columns(); ++c)
+    if (log.columns()[c].name.rfind("e_", 0) == 0) cols.push_back(c);
+  ASSERT_EQ(cols.size(), 6u);
+  auto e_at = [&](std::size_t i) {
+    Vector6 e;
+    for (int j = 0; j < 6; ++j) e(j) = log(i, cols[j]);
+    return e;
+  };
+  const Vector6 u0 = e_at(0).normalized();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < log.num_rows(); ++i) {
+    const Vector6 e = e_at(i);
+    if (e.norm() < 1e-9) break;
+    worst = std::max(worst, std::acos(std::min(1.0, e.normalized().dot(u0))));
+  }
+  EXPECT_LT(worst, 2e-3) << "largest angle between e_k and e_0, rad";
+}
+
 TEST_P(Pbvs, ReachesTheDesiredPose) {
   const ServoRun r = run_scene(kScenes + GetParam());
   ASSERT_TRUE(r.result.summary.converged) << r.result.summary.reason;
@@ -74,7 +106,8 @@ TEST_P(Pbvs, ReachesTheDesiredPose) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Pbvs,
-                         ::testing::Values("square_pbvs_cto_thetau.yaml", "square_pbvs_cstartc_thetau.yaml"));
+                         ::testing::Values("square_pbvs_cto_thetau.yaml", "square_pbvs_cstartc_thetau.yaml",
+                                           "../tests/host/scenes/side_camera_pbvs.yaml"));
 
 // s = (c*_t_c, thetaU): the optical centre moves on the straight line from its
 // initial to its desired position (chapter Fig. 6.12).
@@ -140,7 +173,8 @@ TEST_P(Ibvs, ConvergesToTheDesiredPose) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Ibvs,
                          ::testing::Values("square_ibvs_current.yaml", "square_ibvs_desired.yaml",
-                                           "square_ibvs_mean.yaml"));
+                                           "square_ibvs_mean.yaml", "lines_ibvs.yaml", "moments_ibvs.yaml",
+                                           "two_cameras_ibvs.yaml", "../tests/host/scenes/side_camera_only.yaml"));
 
 // --- desired features and gain ---------------------------------------------
 
@@ -183,6 +217,94 @@ TEST(Gain, AdaptiveGainFollowsTheErrorAndSpeedsConvergence) {
     EXPECT_NEAR(log.at(i, "lambda"), 3.6 * std::exp(-30.0 * e / 3.6) + 0.4, 1e-12) << "row " << i;
   }
   EXPECT_LT(adaptive.result.summary.iterations, constant.result.summary.iterations / 2);
+}
+
+// --- target tracking [6.101]-[6.102] ----------------------------------------
+
+// The square moves at 5 cm/s. The plain law keeps a drag error; the integral
+// and the Kalman-estimated de/dt bring the steady-state error below 1e-4.
+scene::Scene tracking_scene(const std::string& estimator) {
+  scene::Scene scene = scene::load_scene(kScenes + "square_tracking.yaml");
+  for (auto& p : scene.controller.params)
+    if (p.key == "estimator") p.value = estimator;
+  return scene;
+}
+
+TEST(Tracking, PlainLawKeepsADragError) {
+  const ServoRun r = run_scene(tracking_scene("none"));
+  const auto e = column(r, "error_norm");
+  EXPECT_EQ(r.result.summary.reason, "max_iterations");
+  // Steady: the same error over the last 500 iterations, well above 1e-4.
+  EXPECT_GT(e.back(), 1e-2);
+  EXPECT_NEAR(e[e.size() - 500], e.back(), 1e-3 * e.back());
+}
+
+TEST(Tracking, IntegralTermRemovesTheDragError) {
+  const ServoRun r = run_scene(tracking_scene("integral"));
+  EXPECT_TRUE(r.result.summary.converged) << r.result.summary.message;
+  EXPECT_LT(column(r, "error_norm").back(), 1e-4);
+}
+
+TEST(Tracking, KalmanEstimateRemovesTheDragError) {
+  const ServoRun r = run_scene(tracking_scene("kalman"));
+  EXPECT_TRUE(r.result.summary.converged) << r.result.summary.message;
+  EXPECT_LT(column(r, "error_norm").back(), 1e-4);
+  // The desired pose is relative to the moving target: the camera ends there.
+  EXPECT_LT(r.result.summary.final_translation_error_m, 1e-3);
+  EXPECT_LT(r.result.summary.final_rotation_error_deg, 0.1);
+}
+
+// --- hybrid task [6.92]-[6.97] (chapter Fig. 6.21) ---------------------------
+
+// e1 converges, then the secondary rotation goes on in Ker L: the sphere's
+// image stays put (|e| small) while the camera turns a lot.
+TEST(Hybrid, SecondaryMotionLeavesTheSphereImageUnchanged) {
+  const ServoRun r = run_scene(kScenes + "sphere_hybrid.yaml");
+  ASSERT_TRUE(r.result.summary.converged) << r.result.summary.reason << ": " << r.result.summary.message;
+  const auto& log = r.result.log;
+  const std::size_t n = log.num_rows();
+  ASSERT_GT(n, 600u);
+  double worst_late = 0.0;
+  for (std::size_t i = 400; i < n; ++i) worst_late = std::max(worst_late, log.at(i, "error_norm"));
+  EXPECT_LT(worst_late, 1e-4) << "|e1| after convergence, while the secondary task runs";
+  const Pose& at_400 = r.wMc[400];
+  const Pose& at_end = r.wMc.back();
+  const double turned = Eigen::AngleAxisd(at_400.linear().transpose() * at_end.linear()).angle();
+  EXPECT_GT(turned, 0.5) << "rad the camera turned after e1 converged";
+  // The applied twist is the secondary one projected onto Ker L, computed here
+  // by hand: for a centred sphere at depth Z, Ker L is spanned by the
+  // rotations about its centre c = (0, 0, Z), u_i = (c x e_i, e_i), so
+  // P (0, 0, 0, w, w, w) = (-Z w', Z w', 0, w', w', w), w' = w / (1 + Z^2).
+  const double Z = 0.5, w = 0.05, w1 = w / (1.0 + Z * Z);
+  const double expected[6] = {-Z * w1, Z * w1, 0.0, w1, w1, w};
+  const char* names[6] = {"v_x", "v_y", "v_z", "w_x", "w_y", "w_z"};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(log.at(n - 1, names[i]), expected[i], 1e-6) << names[i];
+}
+
+// --- stability diagnostic -----------------------------------------------------
+
+// stability_min_eig on the first row of the C = L*+ run, against the
+// product L*+ L_s of [6.79] computed here from the scene's poses.
+TEST(Diagnostics, StabilityProductOfTheDesiredLaw) {
+  const ServoRun r = run_scene(kScenes + "square_ibvs_desired.yaml");
+  const Pose wMo = r.scene.find_body("target")->wMb;
+  const std::vector<Vector3>& P = r.scene.find_target("square")->points;
+  auto L_at = [&](const Pose& wMc) {
+    MatrixX L(2 * P.size(), 6);
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const Vector3 X = inverse(wMc) * wMo * P[i];
+      L.middleRows<2>(2 * i) = point_interaction(X.x() / X.z(), X.y() / X.z(), X.z());
+    }
+    return L;
+  };
+  const MatrixX L_star = L_at(r.scene.cameras.front().wMc_desired);
+  const Matrix6 M = pseudo_inverse(L_star) * L_at(r.wMc.front());
+  const Matrix6 sym = 0.5 * (M + M.transpose());
+  const double expected = Eigen::SelfAdjointEigenSolver<Matrix6>(sym).eigenvalues()(0);
+  EXPECT_NEAR(r.result.log.at(0, "stability_min_eig"), expected, 1e-9);
+  EXPECT_LT(expected, 0.9);  // far from s*, L*+ L_s is not the identity
+  // Near s*, L_s -> L*: the product tends to I.
+  EXPECT_NEAR(r.result.log.at(r.result.log.num_rows() - 1, "stability_min_eig"), 1.0, 1e-4);
 }
 
 // --- determinism -----------------------------------------------------------

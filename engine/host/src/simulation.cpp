@@ -114,11 +114,13 @@ struct Simulation::Impl {
   Vector6 v_applied = Vector6::Zero();
   long iteration = 0;
   int kernel_streak = 0;
+  long converged_since = -1;  // first iteration of the current streak with |e| < stop.error_norm
   RunResult result;
 
   Impl(const scene::Scene& sc, const PluginResolver& resolve);
   std::unique_ptr<InstanceHost> make_host(int frame, const std::string& camera);
   void create_sensors(const PluginResolver& resolve);
+  bool moves_with_control_frame(const std::string& camera) const;
   void create_controller(const PluginResolver& resolve);
   void learn_desired();
   void make_log();
@@ -215,17 +217,35 @@ Simulation::Impl::Impl(const scene::Scene& sc, const PluginResolver& resolve) : 
   svd = Eigen::JacobiSVD<MatrixX>(k, 6);
 }
 
+// The camera is the controlled one, or carried by it (through mounts): its
+// twist is the control frame's moved by a constant [6.6].
+bool Simulation::Impl::moves_with_control_frame(const std::string& camera) const {
+  std::string name = camera;
+  for (std::size_t hops = 0; hops <= scene.cameras.size(); ++hops) {
+    if (name == scene.cameras.front().name) return true;
+    const scene::Camera* c = scene.find_camera(name);
+    if (c == nullptr || c->mount.empty()) return false;
+    name = c->mount;
+  }
+  return false;
+}
+
 void Simulation::Impl::create_sensors(const PluginResolver& resolve) {
   for (std::size_t i = 0; i < scene.sensors.size(); ++i) {
     const scene::Sensor& spec = scene.sensors[i];
     const std::string where = "sensors[" + std::to_string(i) + "] (" + spec.name + ")";
-    const ResolvedPlugin rp = resolve(spec.plugin, SERVOSIM_KIND_SENSOR, spec.params, spec.mark, where);
+    const ResolvedPlugin rp = resolve(spec.plugin, SERVOSIM_KIND_SENSOR, spec.params, spec.plugin_mark, where);
     std::vector<servosim_param> params;
     for (const auto& [key, value] : rp.params) params.push_back({key.c_str(), value.c_str()});
     SensorSlot slot;
     slot.spec = &scene.sensors[i];
     slot.frame = world.frame_index(spec.camera);
     if (slot.frame < 0) throw SetupError(spec.mark.str() + ": " + where + ": unknown camera '" + spec.camera + "'");
+    if (!moves_with_control_frame(spec.camera))
+      throw SetupError(spec.mark.str() + ": " + where + ": camera '" + spec.camera +
+                       "' does not move with the controlled camera '" + scene.cameras.front().name +
+                       "' (a fixed, eye-to-hand camera [6.9]-[6.11] is not supported yet): put the sensor on it or "
+                       "on a camera it carries (mount: {body: " + scene.cameras.front().name + ", ...})");
     slot.host = make_host(slot.frame, spec.camera);
     slot.instance.plugin = rp.descriptor;
     slot.instance.name = spec.name;
@@ -263,7 +283,7 @@ void Simulation::Impl::create_sensors(const PluginResolver& resolve) {
 
 void Simulation::Impl::create_controller(const PluginResolver& resolve) {
   const scene::Controller& spec = scene.controller;
-  const ResolvedPlugin rp = resolve(spec.plugin, SERVOSIM_KIND_CONTROLLER, spec.params, spec.mark, "controller");
+  const ResolvedPlugin rp = resolve(spec.plugin, SERVOSIM_KIND_CONTROLLER, spec.params, spec.plugin_mark, "controller");
   std::vector<servosim_param> params;
   for (const auto& [key, value] : rp.params) params.push_back({key.c_str(), value.c_str()});
   controller.plugin = rp.descriptor;
@@ -494,8 +514,13 @@ bool Simulation::Impl::step() {
   for (int i = 0; i < k2; ++i) row[c++] = s2(i);
 
   if (error_norm < scene.stop.error_norm) {
-    stop("converged", "");
-    return false;
+    if (scene.stop.at_convergence) {
+      stop("converged", "");
+      return false;
+    }
+    if (converged_since < 0) converged_since = iteration;
+  } else {
+    converged_since = -1;
   }
   if (rank < std::min(k, 6)) {
     std::ostringstream os;
@@ -517,12 +542,17 @@ bool Simulation::Impl::step() {
   world.step(dt);
   v_applied = v;
   ++iteration;
-  if (iteration >= scene.stop.max_iterations) {
-    stop("max_iterations", "no convergence within " + std::to_string(scene.stop.max_iterations) + " iterations");
-    return false;
-  }
-  if (world.time() >= scene.stop.max_time) {
-    stop("max_time", "no convergence within the maximum time");
+  const bool out_of_iterations = iteration >= scene.stop.max_iterations;
+  if (out_of_iterations || world.time() >= scene.stop.max_time) {
+    const std::string limit = out_of_iterations ? std::to_string(scene.stop.max_iterations) + " iterations"
+                                                : "the maximum time";
+    if (converged_since >= 0) {  // at_convergence: false, and |e| stayed below the threshold
+      std::ostringstream os;
+      os << "ran for " << limit << "; |s - s*| < " << scene.stop.error_norm << " since iteration " << converged_since;
+      stop("converged", os.str());
+    } else {
+      stop(out_of_iterations ? "max_iterations" : "max_time", "no convergence within " + limit);
+    }
     return false;
   }
   return true;

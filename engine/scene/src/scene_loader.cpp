@@ -276,10 +276,11 @@ CameraIntrinsics read_intrinsics(const YamlNode& node, const std::string& path, 
   return k;
 }
 
-// A camera fixed to a body: mount {body, pose: bMc}. Its pose follows from
-// the body's, so it takes none of the free camera's pose keys.
+// A camera fixed to a body or carried by an earlier camera (e.g. a second
+// camera on the controlled one): mount {body, pose: bMc}. Its pose follows
+// from its carrier's, so it takes none of the free camera's pose keys.
 void read_mount(Camera& camera, const MapView& map, std::size_t index, const std::vector<Body>& bodies,
-                const std::vector<std::string>& body_names) {
+                const std::vector<std::string>& body_names, const std::vector<Camera>& earlier) {
   const YamlEntry& mount_entry = *map.entry("mount");
   for (const char* key : {"relative_to", "initial_cMo", "initial_wMc", "desired_cMo", "desired_wMc"})
     if (const YamlEntry* other = map.entry(key))
@@ -293,8 +294,15 @@ void read_mount(Camera& camera, const MapView& map, std::size_t index, const std
   const MapView mount(mount_entry.value, mpath, {"body", "pose"});
   const YamlNode& body = mount.require("body");
   camera.mount = read_name(body, mount.path_of("body"));
-  require_known(camera.mount, body_names, body, mount.path_of("body"), "body");
+  std::vector<std::string> carriers = body_names;
+  for (const Camera& c : earlier) carriers.push_back(c.name);
+  require_known(camera.mount, carriers, body, mount.path_of("body"), "body or earlier camera");
   camera.bMc = read_pose(mount.require("pose"), mount.path_of("pose"));
+  for (const Camera& c : earlier)
+    if (c.name == camera.mount) {
+      camera.wMc_initial = c.wMc_initial * camera.bMc;
+      camera.wMc_desired = c.wMc_desired * camera.bMc;
+    }
   for (const Body& b : bodies) {
     if (b.name != camera.mount) continue;
     if (!b.linear_velocity.isZero(0.0) || !b.angular_velocity.isZero(0.0))
@@ -306,7 +314,7 @@ void read_mount(Camera& camera, const MapView& map, std::size_t index, const std
 }
 
 Camera read_camera(const YamlNode& node, const std::string& path, std::size_t index, const std::vector<Body>& bodies,
-                   const std::vector<std::string>& body_names) {
+                   const std::vector<std::string>& body_names, const std::vector<Camera>& earlier) {
   const MapView map(node, path,
                     {"name", "intrinsics", "model_intrinsics", "mount", "relative_to", "initial_cMo", "initial_wMc",
                      "desired_cMo", "desired_wMc"});
@@ -320,7 +328,7 @@ Camera read_camera(const YamlNode& node, const std::string& path, std::size_t in
   if (const YamlNode* model = map.find("model_intrinsics"))
     camera.model_intrinsics = read_intrinsics(*model, map.path_of("model_intrinsics"), &camera.intrinsics);
   if (map.find("mount") != nullptr) {
-    read_mount(camera, map, index, bodies, body_names);
+    read_mount(camera, map, index, bodies, body_names, earlier);
     return camera;
   }
 
@@ -505,8 +513,10 @@ Timing read_timing(const YamlNode& node, const std::string& path) {
 }
 
 Stop read_stop(const YamlNode& node, const std::string& path) {
-  const MapView map(node, path, {"error_norm", "max_iterations", "max_time"});
+  const MapView map(node, path, {"error_norm", "max_iterations", "max_time", "at_convergence"});
   Stop stop;
+  if (const YamlNode* v = map.find("at_convergence"))
+    stop.at_convergence = read_bool(*v, map.path_of("at_convergence"));
   if (const YamlNode* v = map.find("error_norm")) stop.error_norm = read_positive(*v, map.path_of("error_norm"));
   if (const YamlNode* v = map.find("max_iterations"))
     stop.max_iterations = read_integer(*v, map.path_of("max_iterations"), 1, std::numeric_limits<long>::max());
@@ -572,7 +582,7 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
     const auto& items = read_list(*cameras, "cameras", "a list of cameras");
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string path = index_path("cameras", i);
-      scene.cameras.push_back(read_camera(items[i], path, i, scene.bodies, body_names));
+      scene.cameras.push_back(read_camera(items[i], path, i, scene.bodies, body_names, scene.cameras));
       frames.add(scene.cameras.back().name, items[i].find("name")->value, child_path(path, "name"));
       camera_names.push_back(scene.cameras.back().name);
     }

@@ -94,6 +94,14 @@ struct World::Frame {
   Vector3 angular_velocity = Vector3::Zero();  // scripted, world axes, about the frame origin
   scene::Shape shape;                          // bodies
   btCollisionObject* object = nullptr;         // owned by Bullet below, may be null
+  // A mounted camera follows its carrier (a body or an earlier camera):
+  // wMf = wM(carrier) bMf, now and at the desired configuration.
+  int carrier = -1;
+  Pose bMf = Pose::Identity();
+  // A camera whose desired pose is given relative to a body keeps it relative:
+  // wMf_desired = wM(body) oMf_desired, so it follows a moving target.
+  int desired_relative_to = -1;
+  Pose oMf_desired = Pose::Identity();
 };
 
 struct World::Bullet {
@@ -202,6 +210,16 @@ World::World(const scene::Scene& scene) : bullet_(std::make_unique<Bullet>()), p
     f.camera = true;
     f.wMf = c.wMc_initial;
     f.wMf_desired = c.wMc_desired;
+    if (!c.mount.empty()) {
+      f.carrier = frame_index(c.mount);  // bodies and earlier cameras are in place
+      if (f.carrier < 0) throw std::invalid_argument("camera '" + c.name + "': unknown mount '" + c.mount + "'");
+      f.bMf = c.bMc;
+    } else if (!c.relative_to.empty()) {
+      f.desired_relative_to = frame_index(c.relative_to);
+      if (f.desired_relative_to < 0)
+        throw std::invalid_argument("camera '" + c.name + "': unknown relative_to body '" + c.relative_to + "'");
+      f.oMf_desired = frames_[f.desired_relative_to].wMf.inverse(Eigen::Isometry) * c.wMc_desired;
+    }
     f.object = bullet_->add_kinematic(&empty_shape, c.wMc_initial, false);
     frames_.push_back(std::move(f));
   }
@@ -232,8 +250,27 @@ const Pose& World::wMf_desired(int frame) const {
 void World::set_camera_pose(int frame, const Pose& wMc) {
   Frame& f = frames_.at(frame);
   if (!f.camera) throw std::logic_error("set_camera_pose: '" + f.name + "' is not a camera");
+  if (f.carrier >= 0) throw std::logic_error("set_camera_pose: camera '" + f.name + "' is mounted");
   f.wMf = wMc;
   sync_to_bullet(frame);
+  update_dependents();
+}
+
+// Frames whose pose follows another's: mounted cameras (carriers come first
+// in frame order, so one pass suffices) and desired poses kept relative to a
+// body.
+void World::update_dependents() {
+  for (int i = 0; i < frame_count(); ++i) {
+    Frame& f = frames_[i];
+    if (f.carrier >= 0) {
+      const Frame& c = frames_[f.carrier];
+      f.wMf = c.wMf * f.bMf;
+      f.wMf_desired = (c.camera ? c.wMf_desired : c.wMf) * f.bMf;
+      sync_to_bullet(i);
+    } else if (f.desired_relative_to >= 0) {
+      f.wMf_desired = frames_[f.desired_relative_to].wMf * f.oMf_desired;
+    }
+  }
 }
 
 void World::sync_to_bullet(int frame) {
@@ -258,7 +295,10 @@ void World::step(double dt) {
   // Every body is kinematic for now (scripted or static), so Bullet only needs
   // its bounding volumes refreshed for ray casts; dynamic bodies (the
   // manipulator) will step here with stepSimulation at physics_step_.
-  if (moved) bullet_->world.updateAabbs();
+  if (moved) {
+    update_dependents();
+    bullet_->world.updateAabbs();
+  }
   time_ += dt;
 }
 

@@ -64,8 +64,11 @@ struct Camera {
   Pose wMc_initial = Pose::Identity();
   Pose wMc_desired = Pose::Identity();
   std::string relative_to;  // the body the scene's cMo poses refer to; empty = world
-  // A camera fixed to a (motionless) body: its name and the camera's pose in
-  // it. Empty for a free camera, moved by the controller (cameras[0] is free).
+  // A camera fixed to a (motionless) body, or carried by an earlier camera
+  // (rigidly, e.g. a second camera on the controlled one): the carrier's name
+  // and the camera's pose in it. Empty for a free camera (cameras[0] is free).
+  // A camera carried by a camera has wMc = wMcarrier * bMc, at the initial and
+  // the desired configuration.
   std::string mount;
   Pose bMc = Pose::Identity();
   SourceMark mark;
@@ -126,6 +129,10 @@ struct Stop {
   double error_norm = 1e-6;
   long max_iterations = 3000;
   double max_time = 1e9;
+  // false: keep running after |e| < error_norm (a hybrid task's secondary
+  // motion, a tracking steady state) until max_iterations / max_time; the run
+  // counts as converged if |e| < error_norm at the end.
+  bool at_convergence = true;
 };
 
 struct Output {

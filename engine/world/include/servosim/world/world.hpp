@@ -32,11 +32,14 @@ class World {
   int frame_count() const;
 
   // Pose of a frame in the world now, or with the cameras at their desired
-  // poses (all other frames as they are now).
+  // poses (all other frames as they are now). A camera's desired pose given
+  // relative to a body (relative_to) stays relative to it when the body moves;
+  // a mounted camera follows its carrier in both.
   const Pose& wMf(int frame) const;
   const Pose& wMf_desired(int frame) const;
 
-  // Moves a camera (a kinematic body) to a new world pose.
+  // Moves a free camera (a kinematic body) to a new world pose; the cameras it
+  // carries follow. Throws std::logic_error for a body or a mounted camera.
   void set_camera_pose(int frame, const Pose& wMc);
 
   // Advances the world by dt: scripted bodies move by the exact integral of
@@ -51,6 +54,7 @@ class World {
   struct Frame;
   struct Bullet;
   void sync_to_bullet(int frame);
+  void update_dependents();
 
   std::vector<Frame> frames_;
   std::unique_ptr<Bullet> bullet_;
