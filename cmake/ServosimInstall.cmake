@@ -20,6 +20,14 @@ set_target_properties(servosim_math PROPERTIES EXPORT_NAME math)
 set_target_properties(servosim_vs PROPERTIES EXPORT_NAME vs)
 set_target_properties(servosim_sdk PROPERTIES EXPORT_NAME sdk)
 
+# A sanitized build installs instrumented static libraries: whatever links them
+# (an out-of-tree plugin) is compiled and linked with the same sanitizers, so it
+# pulls in their runtime (as DT_NEEDED with GCC) and is checked too.
+if(SERVOSIM_SANITIZE)
+  target_compile_options(servosim_math INTERFACE "$<INSTALL_INTERFACE:${SERVOSIM_SANITIZE_COMPILE_OPTIONS}>")
+  target_link_options(servosim_math INTERFACE "$<INSTALL_INTERFACE:${SERVOSIM_SANITIZE_LINK_OPTIONS}>")
+endif()
+
 install(TARGETS servosim_math servosim_vs servosim_sdk
   EXPORT servosimTargets
   ARCHIVE DESTINATION lib COMPONENT sdk

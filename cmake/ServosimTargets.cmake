@@ -2,9 +2,16 @@
 
 set(SERVOSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
 
+# Sanitizers reach every target of the tree (directory-wide options); the
+# installed servosim::math passes them on to out-of-tree plugins
+# (ServosimInstall.cmake). -fno-sanitize-recover: a UBSan report aborts, so the
+# test fails, instead of printing and going on.
 if(SERVOSIM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  set(SERVOSIM_SANITIZE_COMPILE_OPTIONS -fsanitize=address,undefined -fno-omit-frame-pointer
+                                        -fno-sanitize-recover=undefined)
+  set(SERVOSIM_SANITIZE_LINK_OPTIONS -fsanitize=address,undefined)
+  add_compile_options(${SERVOSIM_SANITIZE_COMPILE_OPTIONS})
+  add_link_options(${SERVOSIM_SANITIZE_LINK_OPTIONS})
 endif()
 
 # servosim_defaults(<target>): warnings for a target of ours.

@@ -5,6 +5,16 @@ add_library(servosim_test_support INTERFACE)
 target_include_directories(servosim_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(servosim_test_support INTERFACE servosim_math GTest::gtest GTest::gtest_main)
 
+# The environment of every test in a sanitized build: any report or leak
+# aborts the test. The suppressions name system libraries only (see the file).
+set(SERVOSIM_TEST_ENVIRONMENT "")
+if(SERVOSIM_SANITIZE)
+  set(SERVOSIM_TEST_ENVIRONMENT
+      "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1"
+      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1"
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_suppressions.txt")
+endif()
+
 # servosim_add_test(<name> <sources>... [LIBS <libs>...]): one GoogleTest
 # executable, each TEST registered with ctest.
 function(servosim_add_test name)
@@ -13,6 +23,15 @@ function(servosim_add_test name)
   target_link_libraries(${name} PRIVATE servosim_test_support ${ARG_LIBS})
   servosim_defaults(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(SERVOSIM_TEST_ENVIRONMENT)
+    # gtest_discover_tests(PROPERTIES) splits a list-valued ENVIRONMENT into
+    # bad arguments: set it on the discovered tests (${name}_TESTS) instead,
+    # in a file ctest includes after the discovery's.
+    set(env_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_environment.cmake")
+    file(WRITE "${env_file}" "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES ENVIRONMENT "
+                             "[==[${SERVOSIM_TEST_ENVIRONMENT}]==])\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${env_file}")
+  endif()
 endfunction()
 
 add_subdirectory(math)

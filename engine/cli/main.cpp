@@ -91,6 +91,10 @@ int main(int argc, char** argv) {
   CLI::App app{"servosim: a headless simulator for visual and multi-sensor servoing"};
   app.set_version_flag("--version", "servosim 0.1.0");
   app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 the task converged (or the command succeeded), 1 it did not converge, 2 bad input.\n"
+      "Example: servosim run scenes/square_ibvs_mean.yaml --out out/square_ibvs_mean\n"
+      "Scene format: docs/scene-format.md; outputs: docs/outputs.md");
   Options opt;
 
   CLI::App* run_cmd = app.add_subcommand("run", "Run a scene headless; write log.csv, summary.json and plots");

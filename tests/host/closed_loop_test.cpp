@@ -174,7 +174,8 @@ TEST_P(Ibvs, ConvergesToTheDesiredPose) {
 INSTANTIATE_TEST_SUITE_P(Scenes, Ibvs,
                          ::testing::Values("square_ibvs_current.yaml", "square_ibvs_desired.yaml",
                                            "square_ibvs_mean.yaml", "lines_ibvs.yaml", "moments_ibvs.yaml",
-                                           "two_cameras_ibvs.yaml", "../tests/host/scenes/side_camera_only.yaml"));
+                                           "two_cameras_ibvs.yaml", "../tests/host/scenes/side_camera_only.yaml",
+                                           "../tests/host/scenes/square_ibvs_pixels.yaml"));
 
 // --- desired features and gain ---------------------------------------------
 

@@ -97,3 +97,7 @@ add_test(NAME plugins_out_of_tree
                  ${out_of_tree_args}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.cmake)
 set_tests_properties(plugins_out_of_tree PROPERTIES TIMEOUT 600 LABELS "slow;install")
+if(SERVOSIM_TEST_ENVIRONMENT)
+  set_tests_properties(plugins_exports_only_entry_point plugins_out_of_tree
+                       PROPERTIES ENVIRONMENT "${SERVOSIM_TEST_ENVIRONMENT}")
+endif()

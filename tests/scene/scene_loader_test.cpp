@@ -318,6 +318,7 @@ TEST(SceneLoader, MinimalSceneTakesTheDocumentedDefaults) {
   EXPECT_EQ(s.stop.error_norm, 1e-6);
   EXPECT_EQ(s.stop.max_iterations, 3000);
   EXPECT_EQ(s.stop.max_time, 1e9);
+  EXPECT_TRUE(s.stop.at_convergence);
   EXPECT_TRUE(s.output.log);
   EXPECT_TRUE(s.output.plots);
   EXPECT_FALSE(s.controller.gain.adaptive);
@@ -433,6 +434,10 @@ const ErrorCase kErrorCases[] = {
     {"SeedNegative", "  gain: 0.5\n", "  gain: 0.5\nseed: -1\n", "seed", "expected an integer in [0, 4294967295]", "-1"},
     {"MaxIterationsZero", "  gain: 0.5\n", "  gain: 0.5\nstop: {max_iterations: 0}\n", "stop.max_iterations",
      "expected an integer >= 1, got '0'", "0}", 1},
+    {"AtConvergenceNotBool", "  gain: 0.5\n", "  gain: 0.5\nstop: {max_iterations: 10, at_convergence: maybe}\n",
+     "stop.at_convergence", "expected true or false, got 'maybe'", "maybe"},
+    {"AtConvergenceQuoted", "  gain: 0.5\n", "  gain: 0.5\nstop:\n  at_convergence: \"false\"\n", "stop.at_convergence",
+     "expected true or false, got the quoted string \"false\"", "\"false\""},
     // Names: duplicates, references to nothing, reserved, malformed.
     {"DuplicateBody", "    - name: target\n", "    - name: target\n    - name: target\n", "world.bodies[1].name",
      "duplicate frame (body or camera) name 'target' (first at scenes/bad.yaml:3:13)", "target", 1},
@@ -514,6 +519,20 @@ const ErrorCase kErrorCases[] = {
      "  - name: side\n    intrinsics: {fx: 500, fy: 500, cx: 160, cy: 120, width: 320, height: 240}\n"
      "    mount: {body: tripod, pose: {}}\nsensors:\n",
      "cameras[1].mount.body", "'tripod' names no body", "tripod"},
+    {"MountOnLaterCamera", "sensors:\n",
+     "  - name: side\n    intrinsics: {fx: 500, fy: 500, cx: 160, cy: 120, width: 320, height: 240}\n"
+     "    mount: {body: top, pose: {}}\n"
+     "  - name: top\n    intrinsics: {fx: 500, fy: 500, cx: 160, cy: 120, width: 320, height: 240}\n"
+     "    mount: {body: camera, pose: {}}\nsensors:\n",
+     "cameras[1].mount.body", "'top' names no body or earlier camera", "top, pose"},
+    {"MountOnItself", "sensors:\n",
+     "  - name: side\n    intrinsics: {fx: 500, fy: 500, cx: 160, cy: 120, width: 320, height: 240}\n"
+     "    mount: {body: side, pose: {}}\nsensors:\n",
+     "cameras[1].mount.body", "'side' names no body or earlier camera", "side, pose"},
+    {"MountMisspelledCamera", "sensors:\n",
+     "  - name: side\n    intrinsics: {fx: 500, fy: 500, cx: 160, cy: 120, width: 320, height: 240}\n"
+     "    mount: {body: camra, pose: {}}\nsensors:\n",
+     "cameras[1].mount.body", "'camra' names no body or earlier camera; did you mean 'camera'?", "camra"},
     {"MountWithoutPose", "sensors:\n",
      "  - name: side\n    intrinsics: {fx: 500, fy: 500, cx: 160, cy: 120, width: 320, height: 240}\n"
      "    mount: {body: target}\nsensors:\n",
@@ -714,6 +733,64 @@ TEST(SceneLoader, MountOnAMovingBodyIsRefused) {
   EXPECT_EQ(e.mark().line, position_of(text, "cart, pose").line);
   EXPECT_EQ(e.mark().column, position_of(text, "cart, pose").column);
   EXPECT_NE(e.detail().find("cameras mounted on moving bodies are not supported yet"), std::string::npos) << e.what();
+}
+
+TEST(SceneLoader, MountedCameraFollowsAnEarlierCamera) {
+  std::string text = kMinimal;
+  replace_once(text, "    - name: target\n",
+               "    - name: target\n      pose: {translation: [0.2, -0.1, 0.3], rpy_deg: [10, 0, 20]}\n");
+  replace_once(text, "initial_cMo: {translation: [0, 0, 1]}",
+               "initial_cMo: {translation: [0.1, -0.05, 1], theta_u_deg: [5, -10, 30]}");
+  // A camera carried by the controlled one, and a third carried by the second.
+  replace_once(text, "sensors:\n",
+               "  - name: side\n"
+               "    intrinsics: {fx: 600, fy: 600, cx: 320, cy: 240, width: 640, height: 480}\n"
+               "    mount: {body: camera, pose: {translation: [0.12, 0, 0], rpy_deg: [0, -8, 0]}}\n"
+               "  - name: top\n"
+               "    intrinsics: {fx: 600, fy: 600, cx: 320, cy: 240, width: 640, height: 480}\n"
+               "    mount: {body: side, pose: {translation: [0, 0.05, 0.01], theta_u_deg: [20, 0, 0]}}\n"
+               "sensors:\n");
+  const Scene s = load_scene_from_string(text, "t.yaml");
+  ASSERT_EQ(s.cameras.size(), 3u);
+  const Pose wMo = eigen_pose(Vector3(0.2, -0.1, 0.3), eigen_rpy(deg(10), 0, deg(20)));
+  const Pose wMc_initial =
+      wMo * eigen_pose(Vector3(0.1, -0.05, 1), eigen_theta_u(Vector3(deg(5), deg(-10), deg(30)))).inverse();
+  const Pose wMc_desired = wMo * eigen_pose(Vector3(0, 0, 0.5), Matrix3::Identity()).inverse();
+  expect_pose(s.cameras[0].wMc_initial, wMc_initial, "carrier wMc_initial");
+  expect_pose(s.cameras[0].wMc_desired, wMc_desired, "carrier wMc_desired");
+
+  const Pose bMside = eigen_pose(Vector3(0.12, 0, 0), eigen_rpy(0, deg(-8), 0));
+  const Camera& side = s.cameras[1];
+  EXPECT_EQ(side.mount, "camera");
+  EXPECT_EQ(side.relative_to, "");
+  expect_pose(side.bMc, bMside, "side bMc");
+  expect_pose(side.wMc_initial, wMc_initial * bMside, "side wMc_initial");
+  expect_pose(side.wMc_desired, wMc_desired * bMside, "side wMc_desired");
+
+  const Pose bMtop = eigen_pose(Vector3(0, 0.05, 0.01), eigen_theta_u(Vector3(deg(20), 0, 0)));
+  const Camera& top = s.cameras[2];
+  EXPECT_EQ(top.mount, "side");
+  expect_pose(top.bMc, bMtop, "top bMc");
+  expect_pose(top.wMc_initial, wMc_initial * bMside * bMtop, "top wMc_initial");
+  expect_pose(top.wMc_desired, wMc_desired * bMside * bMtop, "top wMc_desired");
+}
+
+TEST(SceneLoader, StopAtConvergenceIsRead) {
+  for (const char* value : {"false", "true", "False"}) {
+    SCOPED_TRACE(value);
+    std::string text = kMinimal;
+    text += std::string("stop: {max_iterations: 800, at_convergence: ") + value + "}\n";
+    const Scene s = load_scene_from_string(text, "t.yaml");
+    EXPECT_EQ(s.stop.at_convergence, std::string(value) == "true");
+    // The other stop keys keep their values.
+    EXPECT_EQ(s.stop.max_iterations, 800);
+    EXPECT_EQ(s.stop.error_norm, 1e-6);
+    EXPECT_EQ(s.stop.max_time, 1e9);
+  }
+  // Left out: true, also when other stop keys are given.
+  std::string text = kMinimal;
+  text += "stop: {error_norm: 1.0e-4}\n";
+  EXPECT_TRUE(load_scene_from_string(text, "t.yaml").stop.at_convergence);
 }
 
 TEST(SceneLoader, MistakesInTheFileComeBeforeMissingSections) {

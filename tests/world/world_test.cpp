@@ -1,7 +1,9 @@
 // The Bullet world: frames and poses, ray casts against every shape type
 // checked against analytic ray-shape intersections (computed here, in the
 // body frame, independently of Bullet), scripted motion against its closed
-// form, and mesh loading (assets/meshes/unit_tetrahedron.obj) with its errors.
+// form, cameras mounted on cameras and bodies, desired poses that follow a
+// moving body, and mesh loading (assets/meshes/unit_tetrahedron.obj) with its
+// errors.
 #include "servosim/world/world.hpp"
 
 #include <gtest/gtest.h>
@@ -566,6 +568,143 @@ TEST(WorldMotion, RaysFollowAMovingBody) {
   EXPECT_LT((after->normal - Vector3::UnitY()).norm(), 1e-9);
 }
 
+// ---- dependent frames: mounts and desired poses kept relative ------------------
+
+Camera make_camera(const std::string& name, const Pose& wMc_initial, const Pose& wMc_desired) {
+  Camera c;
+  c.name = name;
+  c.wMc_initial = wMc_initial;
+  c.wMc_desired = wMc_desired;
+  return c;
+}
+
+// A camera carried by a camera or a body, with the poses the scene loader
+// resolves for it: the carrier's initial and desired poses, times bMc.
+Camera mounted_on(const std::string& name, const std::string& carrier, const Pose& carrier_initial,
+                  const Pose& carrier_desired, const Pose& bMc) {
+  Camera c = make_camera(name, carrier_initial * bMc, carrier_desired * bMc);
+  c.mount = carrier;
+  c.bMc = bMc;
+  return c;
+}
+
+TEST(WorldMounts, CameraOnAnEarlierCameraFollowsItsCarrier) {
+  std::mt19937 rng = test::seeded_rng(30);
+  const Pose wMtripod = random_pose(rng);
+  Scene s = scene_with({make_body("target", box_shape(Vector3(0.3, 0.3, 0.01)), random_pose(rng)),
+                        make_body("tripod", Shape{}, wMtripod)});
+  const Camera controlled = make_camera("camera", random_pose(rng), random_pose(rng));
+  const Pose bMside = random_pose(rng), bMtop = random_pose(rng), bMfixed = random_pose(rng);
+  const Camera side = mounted_on("side", "camera", controlled.wMc_initial, controlled.wMc_desired, bMside);
+  // Carried by a carried camera: the chain resolves in one pass (carriers come first).
+  const Camera top = mounted_on("top", "side", side.wMc_initial, side.wMc_desired, bMtop);
+  const Camera fixed = mounted_on("fixed", "tripod", wMtripod, wMtripod, bMfixed);
+  s.cameras = {controlled, side, top, fixed};
+  World world(s);
+  const int cam = world.frame_index("camera"), i_side = world.frame_index("side"), i_top = world.frame_index("top"),
+            i_fixed = world.frame_index("fixed");
+  EXPECT_TRUE(poses_near(world.wMf(i_side), controlled.wMc_initial * bMside, kPoseTol));
+  EXPECT_TRUE(poses_near(world.wMf(i_top), controlled.wMc_initial * bMside * bMtop, kPoseTol));
+
+  for (int trial = 0; trial < 3; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const Pose X = random_pose(rng);
+    world.set_camera_pose(cam, X);
+    EXPECT_TRUE(poses_near(world.wMf(cam), X, 0.0));
+    EXPECT_TRUE(poses_near(world.wMf(i_side), X * bMside, kPoseTol));
+    EXPECT_TRUE(poses_near(world.wMf(i_top), X * bMside * bMtop, kPoseTol));
+    // The desired configuration is the carrier's desired pose, which moving it now does not change.
+    EXPECT_TRUE(poses_near(world.wMf_desired(cam), controlled.wMc_desired, 0.0));
+    EXPECT_TRUE(poses_near(world.wMf_desired(i_side), world.wMf_desired(cam) * bMside, kPoseTol));
+    EXPECT_TRUE(poses_near(world.wMf_desired(i_side), controlled.wMc_desired * bMside, kPoseTol));
+    EXPECT_TRUE(poses_near(world.wMf_desired(i_top), controlled.wMc_desired * bMside * bMtop, kPoseTol));
+    // A camera on a fixed body stays put.
+    EXPECT_TRUE(poses_near(world.wMf(i_fixed), wMtripod * bMfixed, kPoseTol));
+    EXPECT_TRUE(poses_near(world.wMf_desired(i_fixed), wMtripod * bMfixed, kPoseTol));
+  }
+
+  // A mounted camera cannot be moved on its own, and a refused move changes nothing.
+  const Pose side_before = world.wMf(i_side);
+  for (const char* name : {"side", "top", "fixed"}) {
+    const int i = world.frame_index(name);
+    const Pose before = world.wMf(i);
+    try {
+      world.set_camera_pose(i, random_pose(rng));
+      ADD_FAILURE() << "set_camera_pose accepted the mounted camera '" << name << "'";
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + std::string(name) + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("mounted"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(poses_near(world.wMf(i), before, 0.0)) << name;
+  }
+  EXPECT_TRUE(poses_near(world.wMf(i_side), side_before, 0.0));
+}
+
+TEST(WorldMounts, MountOnAnUnknownOrLaterFrameIsRefused) {
+  for (const char* carrier : {"nowhere", "later"}) {
+    SCOPED_TRACE(carrier);
+    Scene s = scene_with({make_body("target", Shape{}, Pose::Identity())});
+    s.cameras = {make_camera("camera", Pose::Identity(), Pose::Identity()),
+                 mounted_on("side", carrier, Pose::Identity(), Pose::Identity(), Pose::Identity()),
+                 make_camera("later", Pose::Identity(), Pose::Identity())};
+    try {
+      const World world(s);
+      ADD_FAILURE() << "a mount on '" << carrier << "' was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'side'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("'" + std::string(carrier) + "'"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// relative_to a body with a scripted motion: the desired pose moves with the
+// body, so that cMo at the desired configuration stays the scene's cdMo; the
+// camera itself, and a camera whose desired pose is in the world, do not move.
+TEST(WorldDesired, RelativeToAMovingBodyKeepsTheDesiredCMo) {
+  std::mt19937 rng = test::seeded_rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Body mover = make_body("target", box_shape(Vector3(0.3, 0.3, 0.01)), random_pose(rng));
+  mover.linear_velocity = Vector3(u(rng), u(rng), u(rng));
+  mover.angular_velocity = Vector3(u(rng), u(rng), u(rng));
+  Scene s = scene_with({mover});
+  const Pose cdMo = make_pose(test::random_rotation(rng), Vector3(0.1 * u(rng), 0.1 * u(rng), 0.75));
+  Camera cam = make_camera("camera", random_pose(rng), mover.wMb * cdMo.inverse());
+  cam.relative_to = "target";
+  const Pose bMc = random_pose(rng);
+  const Camera side = mounted_on("side", "camera", cam.wMc_initial, cam.wMc_desired, bMc);
+  const Camera still = make_camera("scene_camera", random_pose(rng), random_pose(rng));
+  s.cameras = {cam, side, still};
+
+  for (const auto& [dt, n] : {std::pair<double, int>{0.001, 1200}, std::pair<double, int>{0.04, 30}}) {
+    SCOPED_TRACE("dt " + std::to_string(dt));
+    World world(s);
+    const int target = world.frame_index("target"), c = world.frame_index("camera"),
+              i_side = world.frame_index("side"), i_still = world.frame_index("scene_camera");
+    EXPECT_TRUE(poses_near(world.wMf_desired(c), cam.wMc_desired, kPoseTol));
+    for (int i = 1; i <= n; ++i) {
+      world.step(dt);
+      if (i % (n / 3) != 0) continue;
+      SCOPED_TRACE("step " + std::to_string(i));
+      // The body where its closed form puts it (independent of the world's integration).
+      const Pose wMb = closed_form_motion(mover.wMb, mover.linear_velocity, mover.angular_velocity, i * dt);
+      ASSERT_TRUE(poses_near(world.wMf(target), wMb, 1e-11));
+      EXPECT_TRUE(poses_near(world.wMf_desired(c), wMb * cdMo.inverse(), 1e-10));
+      EXPECT_TRUE(poses_near(world.wMf_desired(c).inverse() * world.wMf(target), cdMo, 1e-10))
+          << "cMo at the desired configuration is no longer the scene's";
+      EXPECT_TRUE(poses_near(world.wMf(c), cam.wMc_initial, 0.0)) << "the camera itself moved";
+      // Its passenger's desired pose follows too; its current one does not.
+      EXPECT_TRUE(poses_near(world.wMf_desired(i_side), wMb * cdMo.inverse() * bMc, 1e-10));
+      EXPECT_TRUE(poses_near(world.wMf(i_side), cam.wMc_initial * bMc, kPoseTol));
+      EXPECT_TRUE(poses_near(world.wMf_desired(i_still), still.wMc_desired, 0.0));
+    }
+    // Moving the camera leaves its desired pose relative to the body.
+    const Pose X = random_pose(rng);
+    world.set_camera_pose(c, X);
+    EXPECT_TRUE(poses_near(world.wMf_desired(c), world.wMf(target) * cdMo.inverse(), 1e-12));
+    EXPECT_TRUE(poses_near(world.wMf(i_side), X * bMc, kPoseTol));
+  }
+}
+
 // ---- meshes ------------------------------------------------------------------------
 
 // The asset itself: four vertices, four triangles, each wound so that
@@ -696,7 +835,7 @@ TEST(WorldMesh, MissingOrUnreadableMeshNamesTheFile) {
   EXPECT_NE(missing_error.find(missing), std::string::npos) << "got: '" << missing_error << "'";
   EXPECT_NE(missing_error.find("'rock'"), std::string::npos) << "got: '" << missing_error << "'";
 
-  const ScratchFile garbage("garbage.obj", std::string("\x01\x02 this is not a mesh \xff\xfe\n", 27));
+  const ScratchFile garbage("garbage.obj", std::string("\x01\x02 this is not a mesh \xff\xfe\n"));
   const std::string garbage_error = mesh_error(garbage.str());
   EXPECT_NE(garbage_error.find(garbage.str()), std::string::npos) << "got: '" << garbage_error << "'";
   EXPECT_NE(garbage_error.back(), ' ') << "the reason is missing: '" << garbage_error << "'";

@@ -244,8 +244,9 @@ void Simulation::Impl::create_sensors(const PluginResolver& resolve) {
     if (!moves_with_control_frame(spec.camera))
       throw SetupError(spec.mark.str() + ": " + where + ": camera '" + spec.camera +
                        "' does not move with the controlled camera '" + scene.cameras.front().name +
-                       "' (a fixed, eye-to-hand camera [6.9]-[6.11] is not supported yet): put the sensor on it or "
-                       "on a camera it carries (mount: {body: " + scene.cameras.front().name + ", ...})");
+                       "' (a fixed, eye-to-hand camera [6.9]-[6.11] is not supported yet): put the sensor on '" +
+                       scene.cameras.front().name + "' or on a camera mounted on it (mount: {body: " +
+                       scene.cameras.front().name + ", ...})");
     slot.host = make_host(slot.frame, spec.camera);
     slot.instance.plugin = rp.descriptor;
     slot.instance.name = spec.name;
