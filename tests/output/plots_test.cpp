@@ -5,13 +5,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
 #include <Eigen/SVD>
 
 #include "servosim/math/se3.hpp"
 #include "servosim/output/log_columns.hpp"
+#include "test_files.hpp"
 
 #ifdef SERVOSIM_TEST_HAVE_OPENCV
 #include <opencv2/core.hpp>
@@ -23,18 +23,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A fresh (removed) folder for one test's plots.
 fs::path test_dir(const std::string& name) {
-  const fs::path dir = fs::path(SERVOSIM_OUTPUT_TEST_DIR) / "plots_test" / name;
+  const fs::path dir = test::temp_path("plots_test", name);
   fs::remove_all(dir);
   return dir;
 }
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::read_file;
 
 // A four-point IBVS run with the exact interaction matrix [6.11] and
 // C = L^+, as in the chapter's Figure 6.16 set-up: a square of side 0.2 m,

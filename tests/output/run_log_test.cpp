@@ -4,27 +4,16 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <limits>
-#include <sstream>
 #include <string>
+
+#include "test_files.hpp"
 
 namespace servosim::output {
 namespace {
 
-std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::path(SERVOSIM_OUTPUT_TEST_DIR) / "run_log_test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string temp_path(const std::string& name) { return test::temp_path("run_log_test", name); }
+using test::read_file;
 
 RunLog small_log() {
   RunLog log;

@@ -3,27 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <string>
 
 #include <nlohmann/json.hpp>
+
+#include "test_files.hpp"
 
 namespace servosim::output {
 namespace {
 
-std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::path(SERVOSIM_OUTPUT_TEST_DIR) / "summary_test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string temp_path(const std::string& name) { return test::temp_path("summary_test", name); }
+using test::read_file;
 
 Summary sample() {
   Summary s;

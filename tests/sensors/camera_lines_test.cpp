@@ -31,21 +31,15 @@
 #include "servosim/math/se3.hpp"
 #include "servosim/vs/line_feature.hpp"
 
-namespace servosim {
+namespace servosim::test {
 namespace {
-
-using test::FakeSensorHost;
-using test::Measurement;
-using test::Params;
-using test::SensorInstance;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kValueTol = 1e-10;
 constexpr double kExactTol = 1e-12;
-constexpr double kH = 1e-6;
 constexpr double kFdTol = 1e-6;
-
-const servosim_plugin& plugin() { return test::load_sensor_plugin(SERVOSIM_TEST_PLUGIN); }
+const Near kExact{matrices_near, kExactTol};
+const Near kFd{matrices_near, kFdTol};
 
 // Segments of the object frame: a square's edges, then a line out of its plane.
 std::vector<Vector3> segments() {
@@ -65,19 +59,10 @@ Params params(const std::string& depth = "current", const std::string& depth_val
   return {{"target", "edges"}, {"depth", depth}, {"depth_value", depth_value}};
 }
 
-// The measured normalized image of the object point oP: the true camera's
-// pixel read back through the model intrinsics.
-Eigen::Vector2d measured_point(const FakeSensorHost& host, const Pose& cMo, const Vector3& oP) {
-  const Vector3 X = cMo * oP;
-  const double u = host.truth.cx + host.truth.fx * X.x() / X.z();
-  const double v = host.truth.cy + host.truth.fy * X.y() / X.z();
-  return {(u - host.model.cx) / host.model.fx, (v - host.model.cy) / host.model.fy};
-}
-
 // (rho, theta) of the directed image line through the images of P1 then P2:
 // x cos(theta) + y sin(theta) = rho with (cos, sin) along p1 x p2 (homogeneous).
 Eigen::Vector2d image_line(const FakeSensorHost& host, const Pose& cMo, const Vector3& P1, const Vector3& P2) {
-  const Eigen::Vector2d a = measured_point(host, cMo, P1), b = measured_point(host, cMo, P2);
+  const Eigen::Vector2d a = measured_image(host, cMo * P1), b = measured_image(host, cMo * P2);
   const Vector3 n = Vector3(a.x(), a.y(), 1.0).cross(Vector3(b.x(), b.y(), 1.0));
   return {-n.z() / std::hypot(n.x(), n.y()), std::atan2(n.y(), n.x())};
 }
@@ -96,15 +81,7 @@ VectorX expected_s(const FakeSensorHost& host, const Pose& wMo, const Pose& wMc,
 }
 
 TEST(CameraLinesPlugin, DescriptorDeclaresItsParameters) {
-  const servosim_plugin& p = plugin();
-  EXPECT_STREQ(p.name, "camera_lines");
-  EXPECT_EQ(p.kind, SERVOSIM_KIND_SENSOR);
-  ASSERT_EQ(p.param_count, 3);
-  EXPECT_STREQ(p.params[0].name, "target");
-  EXPECT_EQ(p.params[0].default_value, nullptr);  // required
-  EXPECT_STREQ(p.params[1].name, "depth");
-  EXPECT_STREQ(p.params[1].default_value, "current");
-  EXPECT_STREQ(p.params[2].name, "depth_value");
+  expect_descriptor(plugin(), "camera_lines", {{"target", kRequired}, {"depth", "current"}, {"depth_value"}});
 }
 
 TEST(CameraLinesPlugin, DimensionNamesAndPeriods) {
@@ -124,65 +101,23 @@ TEST(CameraLinesPlugin, DimensionNamesAndPeriods) {
 }
 
 TEST(CameraLinesPlugin, ValuesMatchTheLineThroughTheProjectedEndPoints) {
-  const auto scenes = test::viewing_scenes(501);
-  for (bool wrong_model : {false, true}) {
-    FakeSensorHost host;
-    add_targets(host);
-    if (wrong_model) host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
-    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-    const SensorInstance sensor(plugin(), host, params());
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      SCOPED_TRACE("scene " + std::to_string(i) + (wrong_model ? ", wrong model" : ""));
-      const test::ViewingScene& sc = scenes[i];
-      host.set_scene(sc.wMo, sc.wMc, sc.wMcd);
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-      EXPECT_TRUE(now.all_valid());
-      EXPECT_TRUE(test::matrices_near(now.s, expected_s(host, sc.wMo, sc.wMc, sc.wMcd), kValueTol));
-      const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
-      ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
-      EXPECT_TRUE(test::matrices_near(star.s, expected_s(host, sc.wMo, sc.wMcd, sc.wMcd), kValueTol));
-      if (!wrong_model) {
-        EXPECT_TRUE(test::matrices_near(now.L_true, now.L_hat, kExactTol));
-      }
-    }
-  }
+  const auto value_near = [](const FakeSensorHost& host, const ViewingScene& sc, const VectorX& s, const Pose& wMc) {
+    return matrices_near(s, expected_s(host, sc.wMo, wMc, sc.wMcd), kValueTol);
+  };
+  expect_values_match(plugin(), params(), add_targets, viewing_scenes(501), "", value_near, kExact);
 }
 
 TEST(CameraLinesPlugin, InteractionMatrixMatchesFiniteDifferencesOfCameraMotion) {
-  const auto scenes = test::viewing_scenes(502);
-  FakeSensorHost host;
-  add_targets(host);
-  host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-  const SensorInstance sensor(plugin(), host, params());
-  for (std::size_t i = 0; i < scenes.size(); ++i) {
-    SCOPED_TRACE("scene " + std::to_string(i));
-    host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-    ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-    const MatrixX L_fd = test::camera_motion_interaction(sensor, host, kH);
-    EXPECT_TRUE(test::matrices_near(now.L_hat, L_fd, kFdTol));
-    EXPECT_TRUE(test::matrices_near(now.L_true, L_fd, kFdTol));
-  }
+  const auto scenes = viewing_scenes(502);
+  HostedSensor hs(plugin(), params(), add_targets, scenes[0]);
+  expect_matches_camera_motion(hs, scenes, "", kFd, kH);
 }
 
 // With model intrinsics != truth, L_true is still the exact derivative of the measured s.
 TEST(CameraLinesPlugin, TrueMatrixIsTheDerivativeOfTheMeasuredLinesUnderAWrongModel) {
-  const auto scenes = test::viewing_scenes(503, 12);
-  FakeSensorHost host;
-  add_targets(host);
-  host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
-  host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-  const SensorInstance sensor(plugin(), host, params());
-  for (std::size_t i = 0; i < scenes.size(); ++i) {
-    SCOPED_TRACE("scene " + std::to_string(i));
-    host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-    ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-    const MatrixX L_fd = test::camera_motion_interaction(sensor, host, kH);
-    EXPECT_TRUE(test::matrices_near(now.L_true, L_fd, kFdTol));
-    EXPECT_FALSE(test::matrices_near(now.L_hat, L_fd, 1e-3));  // L_hat is the model's estimate
-  }
+  const auto scenes = viewing_scenes(503, 12);
+  HostedSensor hs(plugin(), params(), add_targets, scenes[0], &kWrongModel);
+  expect_only_true_matrix_is_the_derivative(hs, scenes, "", kFd, kH);
 }
 
 // Under a wrong model L_hat keeps the true depth of the line's points at their
@@ -190,27 +125,20 @@ TEST(CameraLinesPlugin, TrueMatrixIsTheDerivativeOfTheMeasuredLinesUnderAWrongMo
 // (rho cos t, rho sin t) and lambda_theta = d(1/Z)/dt along (-sin t, cos t),
 // here from back-projecting measured image points onto the 3-D line.
 TEST(CameraLinesPlugin, EstimatedMatrixUsesTheTrueDepthOfTheLinesPoints) {
-  const auto scenes = test::viewing_scenes(507, 12);
-  FakeSensorHost host;
-  add_targets(host);
-  host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
-  host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-  const SensorInstance sensor(plugin(), host, params());
+  const auto scenes = viewing_scenes(507, 12);
+  HostedSensor hs(plugin(), params(), add_targets, scenes[0], &kWrongModel);
+  const FakeSensorHost& host = hs.host;
   const std::vector<Vector3> seg = segments();
-  for (std::size_t i = 0; i < scenes.size(); ++i) {
-    SCOPED_TRACE("scene " + std::to_string(i));
-    host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-    const Pose cMo = inverse(scenes[i].wMc) * scenes[i].wMo;
-    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+  for_each_scene(hs.host, scenes, "", [&](std::size_t, const ViewingScene& sc) {
+    const Pose cMo = inverse(sc.wMc) * sc.wMo;
+    const Measurement now = hs.sensor.measure(SERVOSIM_AT_CURRENT);
     ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
     for (int l = 0; l < kLines; ++l) {
       const double rho = now.s(2 * l), c = std::cos(now.s(2 * l + 1)), s = std::sin(now.s(2 * l + 1));
       const Vector3 P1 = cMo * seg[2 * l], U = cMo * seg[2 * l + 1] - P1;
       // 1/Z of the 3-D line's point seen at the measured image point foot + t (-s, c).
       const auto inverse_depth = [&](double t) {
-        const double xm = rho * c - t * s, ym = rho * s + t * c;
-        const Vector3 ray((host.model.cx + host.model.fx * xm - host.truth.cx) / host.truth.fx,
-                          (host.model.cy + host.model.fy * ym - host.truth.cy) / host.truth.fy, 1.0);
+        const Vector3 ray = true_ray(host, {rho * c - t * s, rho * s + t * c});
         Eigen::Matrix<double, 3, 2> M;  // P1 + lambda U = mu ray
         M << U, -ray;
         const Eigen::Vector2d lm = M.colPivHouseholderQr().solve(-P1);
@@ -222,63 +150,40 @@ TEST(CameraLinesPlugin, EstimatedMatrixUsesTheTrueDepthOfTheLinesPoints) {
       EXPECT_NEAR(now.L_hat(2 * l + 1, 0), l_theta * c, 1e-9);
       EXPECT_NEAR(now.L_hat(2 * l + 1, 1), l_theta * s, 1e-9);
     }
-  }
+  });
 }
 
 TEST(CameraLinesPlugin, DesiredFeaturesEqualThoseMeasuredAtTheDesiredPose) {
-  const auto scenes = test::viewing_scenes(504);
+  const auto scenes = viewing_scenes(504);
   for (const char* depth : {"current", "desired"}) {
-    FakeSensorHost host;
-    add_targets(host);
-    host.model = {520.0, 490.0, 630.0, 470.0, 1280, 960};
-    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-    const SensorInstance sensor(plugin(), host, params(depth));
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      SCOPED_TRACE(std::string("depth ") + depth + ", scene " + std::to_string(i));
-      host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-      const Measurement computed = sensor.measure(SERVOSIM_AT_DESIRED);
-      host.current[host.own_frame] = scenes[i].wMcd;  // the host "learning" s*
-      const Measurement learned = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(computed.status, SERVOSIM_OK) << computed.error;
-      ASSERT_EQ(learned.status, SERVOSIM_OK) << learned.error;
-      EXPECT_TRUE(test::matrices_near(learned.s, computed.s, kExactTol));
-      EXPECT_TRUE(test::matrices_near(learned.L_hat, computed.L_hat, kExactTol));
-    }
+    HostedSensor hs(plugin(), params(depth), add_targets, scenes[0], &kOtherModel);
+    expect_desired_equals_learned(hs, scenes, std::string("depth ") + depth + ", ", kExact, kExact);
   }
 }
 
 // depth = desired: L* = L at s*, the derivative of s at the desired pose; away
 // from it, the current (rho, theta) with the desired line's plane.
 TEST(CameraLinesPlugin, DesiredDepthMatrixIsTheDerivativeAtTheDesiredPose) {
-  const auto scenes = test::viewing_scenes(505);
-  FakeSensorHost host;
-  add_targets(host);
-  host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-  const SensorInstance sensor(plugin(), host, params("desired"));
+  const auto scenes = viewing_scenes(505);
+  HostedSensor hs(plugin(), params("desired"), add_targets, scenes[0]);
   const std::vector<Vector3> seg = segments();
-  for (std::size_t i = 0; i < scenes.size(); ++i) {
-    SCOPED_TRACE("scene " + std::to_string(i));
-    const test::ViewingScene& sc = scenes[i];
-    host.set_scene(sc.wMo, sc.wMc, sc.wMcd);
-    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-    const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+  for_each_scene(hs.host, scenes, "", [&](std::size_t, const ViewingScene& sc) {
+    const Measurement now = hs.sensor.measure(SERVOSIM_AT_CURRENT);
     ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-    ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
     const Pose cdMo = inverse(sc.wMcd) * sc.wMo;
     for (int l = 0; l < kLines; ++l) {
       const Vector3 P1 = cdMo * seg[2 * l], P2 = cdMo * seg[2 * l + 1];
       const ProjectedLine desired = project_line(P1, P2 - P1);
       const Feature<2> f = line_feature(now.s(2 * l), now.s(2 * l + 1), desired.plane);
-      EXPECT_TRUE(test::matrices_near(now.L_hat.middleRows<2>(2 * l), f.L, kExactTol));
+      EXPECT_TRUE(matrices_near(now.L_hat.middleRows<2>(2 * l), f.L, kExactTol));
     }
-    host.current[host.own_frame] = sc.wMcd;
-    EXPECT_TRUE(test::matrices_near(star.L_hat, test::camera_motion_interaction(sensor, host, kH), kFdTol));
-  }
+    expect_desired_matrix_is_the_derivative_there(hs.sensor, hs.host, sc.wMcd, kFd, kH);
+  });
 }
 
 // depth = constant is exact when the lines lie in a fronto-parallel plane at depth_value.
 TEST(CameraLinesPlugin, ConstantDepthIsExactForFrontoParallelLinesAtThatDepth) {
-  auto rng = test::seeded_rng(506);
+  auto rng = seeded_rng(506);
   std::uniform_real_distribution<double> u(-0.2, 0.2), roll(-3.0, 3.0), depth(0.5, 1.5);
   for (int i = 0; i < 10; ++i) {
     FakeSensorHost host;
@@ -289,12 +194,8 @@ TEST(CameraLinesPlugin, ConstantDepthIsExactForFrontoParallelLinesAtThatDepth) {
     cMo.linear() = Eigen::AngleAxisd(roll(rng), Vector3::UnitZ()).toRotationMatrix();
     cMo.translation() = Vector3(u(rng), u(rng), Z);
     host.set_scene(Pose::Identity(), inverse(cMo), Pose::Identity());
-    const SensorInstance sensor(plugin(), host, params("constant", std::to_string(Z)));
-    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-    ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-    EXPECT_TRUE(test::matrices_near(now.L_hat, test::camera_motion_interaction(sensor, host, kH), kFdTol));
-    const SensorInstance wrong(plugin(), host, params("constant", std::to_string(1.3 * Z)));
-    EXPECT_FALSE(test::matrices_near(wrong.measure(SERVOSIM_AT_CURRENT).L_hat, now.L_hat, 1e-3));
+    expect_constant_depth_is_exact(plugin(), host, params("constant", std::to_string(Z)),
+                                   params("constant", std::to_string(1.3 * Z)), kFd, kH);
   }
 }
 
@@ -302,27 +203,17 @@ TEST(CameraLinesPlugin, ConstantDepthIsExactForFrontoParallelLinesAtThatDepth) {
 // -phi: theta = theta* - phi, rho = rho*, for every phi (a directed line keeps
 // its rho; s stays within pi of s*).
 TEST(CameraLinesPlugin, OrientationStaysDirectedUnderARollOfTheCamera) {
-  FakeSensorHost host;
-  add_targets(host);
-  Pose wMcd = Pose::Identity();
-  wMcd.translation() = Vector3(0.02, -0.03, -0.9);
-  host.set_scene(Pose::Identity(), wMcd, wMcd);
-  const SensorInstance sensor(plugin(), host, params());
-  const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+  const Pose wMcd = pose_at(Vector3(0.02, -0.03, -0.9));
+  HostedSensor hs(plugin(), params(), add_targets, {Pose::Identity(), wMcd, wMcd});
+  const Measurement star = hs.sensor.measure(SERVOSIM_AT_DESIRED);
   ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
-  for (double phi = -3.1; phi <= 3.1; phi += 0.1) {
-    SCOPED_TRACE("roll " + std::to_string(phi));
-    Pose roll = Pose::Identity();
-    roll.linear() = Eigen::AngleAxisd(phi, Vector3::UnitZ()).toRotationMatrix();
-    host.current[host.own_frame] = wMcd * roll;
-    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-    ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+  for_each_roll(hs.sensor, hs.host, wMcd, "", [&](double phi, const Measurement& now) {
     ASSERT_TRUE(now.all_valid());
     for (int l = 0; l < kLines; ++l) {
       EXPECT_NEAR(now.s(2 * l), star.s(2 * l), kValueTol);
       EXPECT_NEAR(now.s(2 * l + 1), star.s(2 * l + 1) - phi, kValueTol);
     }
-  }
+  });
 }
 
 TEST(CameraLinesPlugin, LinesOutOfViewAreInvalid) {
@@ -330,11 +221,7 @@ TEST(CameraLinesPlugin, LinesOutOfViewAreInvalid) {
   add_targets(host);
   host.set_target("through_centre", SERVOSIM_GEOMETRY_SEGMENTS,
                   {Vector3(-0.1, -0.1, 0), Vector3(-0.1, 0.1, 0), Vector3(0, 0, 0.5), Vector3(0, 0, 0.2)});
-  const auto at = [](const Vector3& t) {
-    Pose cMo = Pose::Identity();
-    cMo.translation() = t;
-    return inverse(cMo);  // wMc with wMo = I
-  };
+  const auto at = [](const Vector3& t) { return inverse(pose_at(t)); };  // wMc with wMo = I, cMo = (I, t)
   {  // x = +0.1 projects at (1.2 + 0.1) / 1 = 1.3 > 640 / 500 = 1.28: of the square only the edge x = -0.1
      // (line 3) is seen; line 4's end point (0.05, -0.08, -0.1) projects at 1.25 / 0.9 > 1.28.
     host.set_scene(Pose::Identity(), at(Vector3(1.2, 0, 1)), at(Vector3(0, 0, 1)));
@@ -361,16 +248,11 @@ TEST(CameraLinesPlugin, LinesOutOfViewAreInvalid) {
   }
 }
 
-struct BadCase {
-  Params params;
-  std::string message;  // a substring of the error
-};
-
 TEST(CameraLinesPlugin, BadParametersAreRefusedWithAMessage) {
   FakeSensorHost host;
   add_targets(host);
   host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
-  const std::vector<BadCase> cases = {
+  expect_refused(plugin(), host, {
       {{{"target", "corners"}}, "camera_lines: target 'corners' is a points target; expected segments"},
       {{{"target", "ball"}}, "camera_lines: target 'ball' is a sphere target; expected segments"},
       {{{"target", "nowhere"}}, "camera_lines: parameter 'target': no target 'nowhere'"},
@@ -380,14 +262,8 @@ TEST(CameraLinesPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "edges"}, {"depth", "constant"}, {"depth_value", "0"}}, "camera_lines: depth_value must be > 0"},
       {{{"target", "edges"}, {"depth_value", "x"}}, "parameter 'depth_value' of plugin 'camera_lines': expected"},
       {{{"target", "edges"}, {"units", "pixels"}}, "unknown parameter 'units'"},
-  };
-  for (const BadCase& bad : cases) {
-    const test::CreateResult r = SensorInstance::try_create(plugin(), host, bad.params);
-    EXPECT_EQ(r.status, SERVOSIM_BAD_PARAMETER) << r.error;
-    EXPECT_NE(r.error.find(bad.message), std::string::npos) << "error: '" << r.error << "'\nwanted: '" << bad.message
-                                                            << "'";
-  }
+  });
 }
 
 }  // namespace
-}  // namespace servosim
+}  // namespace servosim::test

@@ -32,21 +32,15 @@
 #include "sensor_plugin_harness.hpp"
 #include "servosim/math/se3.hpp"
 
-namespace servosim {
+namespace servosim::test {
 namespace {
-
-using test::FakeSensorHost;
-using test::Measurement;
-using test::Params;
-using test::SensorInstance;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kValueRel = 1e-9;
 constexpr double kExactRel = 1e-12;
-constexpr double kH = 1e-6;
 constexpr double kFdRel = 1e-6;
-
-const servosim_plugin& plugin() { return test::load_sensor_plugin(SERVOSIM_TEST_PLUGIN); }
+const Near kExact{rows_near, kExactRel};
+const Near kFd{rows_near, kFdRel};
 
 Vector3 on_plane(double x, double y) { return {x, y, 0.2 * x - 0.1 * y}; }
 
@@ -101,14 +95,6 @@ Params params_of(const Case& c, const std::string& depth = "current", const std:
 
 // ----------------------------------------------------------- reference moments
 
-// The measured normalized image of the object point oP (true camera, read back through the model).
-Eigen::Vector2d measured_point(const FakeSensorHost& host, const Pose& cMo, const Vector3& oP) {
-  const Vector3 X = cMo * oP;
-  const double u = host.truth.cx + host.truth.fx * X.x() / X.z();
-  const double v = host.truth.cy + host.truth.fy * X.y() / X.z();
-  return {(u - host.model.cx) / host.model.fx, (v - host.model.cy) / host.model.fy};
-}
-
 using Integrand = std::function<double(double, double)>;
 
 // Integral over the polygon (any orientation, positive area) by a fan of
@@ -149,7 +135,7 @@ struct Reference {
 
 Reference reference(const FakeSensorHost& host, const Pose& cMo, const std::vector<Vector3>& body, bool region) {
   std::vector<Eigen::Vector2d> image;
-  for (const Vector3& p : body) image.push_back(measured_point(host, cMo, p));
+  for (const Vector3& p : body) image.push_back(measured_image(host, cMo * p));
   const auto moment = [image, region](const Integrand& f) { return region ? integrate(image, f) : sum_over(image, f); };
   Reference r;
   r.a = moment([](double, double) { return 1.0; });
@@ -196,20 +182,12 @@ VectorX expected_s(const FakeSensorHost& host, const Case& c, const Pose& wMo, c
 // ----------------------------------------------------------------- tests
 
 TEST(CameraMomentsPlugin, DescriptorDeclaresItsParameters) {
-  const servosim_plugin& p = plugin();
-  EXPECT_STREQ(p.name, "camera_moments");
-  EXPECT_EQ(p.kind, SERVOSIM_KIND_SENSOR);
-  ASSERT_EQ(p.param_count, 5);
-  EXPECT_STREQ(p.params[0].name, "target");
-  EXPECT_EQ(p.params[0].default_value, nullptr);  // required
-  EXPECT_STREQ(p.params[1].name, "depth");
-  EXPECT_STREQ(p.params[1].default_value, "current");
-  EXPECT_STREQ(p.params[2].name, "depth_value");
-  EXPECT_STREQ(p.params[3].name, "features");
-  EXPECT_STREQ(p.params[3].default_value, "[a, xg, yg, alpha]");
-  EXPECT_EQ(p.params[3].type, SERVOSIM_PARAM_STRING_LIST);
-  EXPECT_STREQ(p.params[4].name, "moments");
-  EXPECT_STREQ(p.params[4].default_value, "[]");
+  expect_descriptor(plugin(), "camera_moments",
+                    {{"target", kRequired},
+                     {"depth", "current"},
+                     {"depth_value"},
+                     {"features", "[a, xg, yg, alpha]", SERVOSIM_PARAM_STRING_LIST},
+                     {"moments", "[]"}});
 }
 
 TEST(CameraMomentsPlugin, DimensionNamesAndPeriods) {
@@ -229,68 +207,28 @@ TEST(CameraMomentsPlugin, DimensionNamesAndPeriods) {
 }
 
 TEST(CameraMomentsPlugin, ValuesMatchAnIndependentIntegration) {
-  const auto scenes = test::viewing_scenes(601);
-  for (const Case& c : kCases)
-    for (bool wrong_model : {false, true}) {
-      FakeSensorHost host;
-      add_targets(host);
-      if (wrong_model) host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
-      host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-      const SensorInstance sensor(plugin(), host, params_of(c));
-      for (std::size_t i = 0; i < scenes.size(); ++i) {
-        SCOPED_TRACE(c.target + ", scene " + std::to_string(i) + (wrong_model ? ", wrong model" : ""));
-        const test::ViewingScene& sc = scenes[i];
-        host.set_scene(sc.wMo, sc.wMc, sc.wMcd);
-        const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-        ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-        EXPECT_TRUE(now.all_valid());
-        EXPECT_TRUE(values_near(now.s, expected_s(host, c, sc.wMo, sc.wMc, sc.wMcd), kValueRel));
-        const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
-        ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
-        EXPECT_TRUE(values_near(star.s, expected_s(host, c, sc.wMo, sc.wMcd, sc.wMcd), kValueRel));
-        if (!wrong_model) {
-          EXPECT_TRUE(test::rows_near(now.L_true, now.L_hat, kExactRel));
-        }
-      }
-    }
+  for (const Case& c : kCases) {
+    const auto value_near = [&c](const FakeSensorHost& host, const ViewingScene& sc, const VectorX& s,
+                                 const Pose& wMc) {
+      return values_near(s, expected_s(host, c, sc.wMo, wMc, sc.wMcd), kValueRel);
+    };
+    expect_values_match(plugin(), params_of(c), add_targets, viewing_scenes(601), c.target + ", ", value_near, kExact);
+  }
 }
 
 TEST(CameraMomentsPlugin, InteractionMatrixMatchesFiniteDifferencesOfCameraMotion) {
-  const auto scenes = test::viewing_scenes(602);
+  const auto scenes = viewing_scenes(602);
   for (const Case& c : kCases) {
-    FakeSensorHost host;
-    add_targets(host);
-    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-    const SensorInstance sensor(plugin(), host, params_of(c));
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      SCOPED_TRACE(c.target + ", scene " + std::to_string(i));
-      host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-      const MatrixX L_fd = test::camera_motion_interaction(sensor, host, kH);
-      EXPECT_TRUE(test::rows_near(now.L_hat, L_fd, kFdRel));
-      EXPECT_TRUE(test::rows_near(now.L_true, L_fd, kFdRel));
-    }
+    HostedSensor hs(plugin(), params_of(c), add_targets, scenes[0]);
+    expect_matches_camera_motion(hs, scenes, c.target + ", ", kFd, kH);
   }
 }
 
 TEST(CameraMomentsPlugin, TrueMatrixIsTheDerivativeOfTheMeasuredMomentsUnderAWrongModel) {
-  const auto scenes = test::viewing_scenes(603, 12);
+  const auto scenes = viewing_scenes(603, 12);
   for (const Case& c : kCases) {
-    FakeSensorHost host;
-    add_targets(host);
-    host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
-    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-    const SensorInstance sensor(plugin(), host, params_of(c));
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      SCOPED_TRACE(c.target + ", scene " + std::to_string(i));
-      host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-      const MatrixX L_fd = test::camera_motion_interaction(sensor, host, kH);
-      EXPECT_TRUE(test::rows_near(now.L_true, L_fd, kFdRel));
-      EXPECT_FALSE(test::rows_near(now.L_hat, L_fd, 1e-3));  // L_hat is the model's estimate
-    }
+    HostedSensor hs(plugin(), params_of(c), add_targets, scenes[0], &kWrongModel);
+    expect_only_true_matrix_is_the_derivative(hs, scenes, c.target + ", ", kFd, kH);
   }
 }
 
@@ -300,90 +238,59 @@ TEST(CameraMomentsPlugin, TrueMatrixIsTheDerivativeOfTheMeasuredMomentsUnderAWro
 // (A, B, C) read back from L_a = [-aA, -aB, ...] and L_xg(vx) = -1/Zg gives
 // every vertex its true inverse depth at its measured position.
 TEST(CameraMomentsPlugin, EstimatedMatrixUsesTheTrueDepthOfEachMeasuredPoint) {
-  const auto scenes = test::viewing_scenes(607, 12);
-  FakeSensorHost host;
-  add_targets(host);
-  host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
-  host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-  const SensorInstance points(plugin(), host, {{"target", "dots"}, {"features", "[xg, yg]"}});
-  const SensorInstance region(plugin(), host, {{"target", "poly"}, {"features", "[a, xg, yg]"}});
-  for (std::size_t i = 0; i < scenes.size(); ++i) {
-    SCOPED_TRACE("scene " + std::to_string(i));
-    host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-    const Pose cMo = inverse(scenes[i].wMc) * scenes[i].wMo;
+  const auto scenes = viewing_scenes(607, 12);
+  HostedSensor hs(plugin(), {{"target", "dots"}, {"features", "[xg, yg]"}}, add_targets, scenes[0], &kWrongModel);
+  const SensorInstance& points = hs.sensor;
+  const SensorInstance region(plugin(), hs.host, {{"target", "poly"}, {"features", "[a, xg, yg]"}});
+  for_each_scene(hs.host, scenes, "", [&](std::size_t, const ViewingScene& sc) {
+    const Pose cMo = inverse(sc.wMc) * sc.wMo;
     const Measurement p = points.measure(SERVOSIM_AT_CURRENT);
     ASSERT_EQ(p.status, SERVOSIM_OK) << p.error;
     MatrixX mean = MatrixX::Zero(2, 6);
     for (const Vector3& oP : dots()) {
-      const Eigen::Vector2d x = measured_point(host, cMo, oP);
+      const Eigen::Vector2d x = measured_image(hs.host, cMo * oP);
       const double Z = (cMo * oP).z();
       MatrixX L(2, 6);  // [6.16]
       L << -1 / Z, 0, x.x() / Z, x.x() * x.y(), -(1 + x.x() * x.x()), x.y(),
            0, -1 / Z, x.y() / Z, 1 + x.y() * x.y(), -x.x() * x.y(), -x.x();
       mean += L / static_cast<double>(dots().size());
     }
-    EXPECT_TRUE(test::rows_near(p.L_hat, mean, 1e-12));
+    EXPECT_TRUE(rows_near(p.L_hat, mean, 1e-12));
 
     const Measurement r = region.measure(SERVOSIM_AT_CURRENT);
     ASSERT_EQ(r.status, SERVOSIM_OK) << r.error;
     const double a = r.s(0), A = -r.L_hat(0, 0) / a, B = -r.L_hat(0, 1) / a;
     const double C = -r.L_hat(1, 0) - A * r.s(1) - B * r.s(2);
     for (const Vector3& oP : pentagon()) {
-      const Eigen::Vector2d x = measured_point(host, cMo, oP);
+      const Eigen::Vector2d x = measured_image(hs.host, cMo * oP);
       EXPECT_NEAR(A * x.x() + B * x.y() + C, 1.0 / (cMo * oP).z(), 1e-9);
     }
-  }
+  });
 }
 
 TEST(CameraMomentsPlugin, DesiredFeaturesEqualThoseMeasuredAtTheDesiredPose) {
-  const auto scenes = test::viewing_scenes(604);
+  const auto scenes = viewing_scenes(604);
+  const auto s_near = [](const VectorX& a, const VectorX& b) { return values_near(a, b, kExactRel); };
   for (const Case& c : kCases)
     for (const char* depth : {"current", "desired"}) {
-      FakeSensorHost host;
-      add_targets(host);
-      host.model = {520.0, 490.0, 630.0, 470.0, 1280, 960};
-      host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-      const SensorInstance sensor(plugin(), host, params_of(c, depth));
-      for (std::size_t i = 0; i < scenes.size(); ++i) {
-        SCOPED_TRACE(c.target + ", depth " + depth + ", scene " + std::to_string(i));
-        host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-        const Measurement computed = sensor.measure(SERVOSIM_AT_DESIRED);
-        host.current[host.own_frame] = scenes[i].wMcd;  // the host "learning" s*
-        const Measurement learned = sensor.measure(SERVOSIM_AT_CURRENT);
-        ASSERT_EQ(computed.status, SERVOSIM_OK) << computed.error;
-        ASSERT_EQ(learned.status, SERVOSIM_OK) << learned.error;
-        EXPECT_TRUE(values_near(learned.s, computed.s, kExactRel));
-        EXPECT_TRUE(test::rows_near(learned.L_hat, computed.L_hat, kExactRel));
-      }
+      HostedSensor hs(plugin(), params_of(c, depth), add_targets, scenes[0], &kOtherModel);
+      expect_desired_equals_learned(hs, scenes, c.target + ", depth " + depth + ", ", s_near, kExact);
     }
 }
 
+// Away from the desired pose the desired plane is not the current one.
 TEST(CameraMomentsPlugin, DesiredDepthMatrixIsTheDerivativeAtTheDesiredPose) {
-  const auto scenes = test::viewing_scenes(605);
+  const auto scenes = viewing_scenes(605);
   for (const Case& c : kCases) {
-    FakeSensorHost host;
-    add_targets(host);
-    host.set_scene(scenes[0].wMo, scenes[0].wMc, scenes[0].wMcd);
-    const SensorInstance sensor(plugin(), host, params_of(c, "desired"));
-    const SensorInstance exact(plugin(), host, params_of(c, "current"));
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      SCOPED_TRACE(c.target + ", scene " + std::to_string(i));
-      host.set_scene(scenes[i].wMo, scenes[i].wMc, scenes[i].wMcd);
-      const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
-      ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
-      if (i < 25) {  // away from the desired pose the desired plane is not the current one
-        EXPECT_FALSE(test::rows_near(sensor.measure(SERVOSIM_AT_CURRENT).L_hat,
-                                     exact.measure(SERVOSIM_AT_CURRENT).L_hat, 1e-6));
-      }
-      host.current[host.own_frame] = scenes[i].wMcd;
-      EXPECT_TRUE(test::rows_near(star.L_hat, test::camera_motion_interaction(sensor, host, kH), kFdRel));
-    }
+    HostedSensor hs(plugin(), params_of(c, "desired"), add_targets, scenes[0]);
+    const SensorInstance exact(plugin(), hs.host, params_of(c, "current"));
+    expect_desired_depth_is_the_derivative_at_the_desired_pose(hs, exact, scenes, c.target + ", ", kFd, kH);
   }
 }
 
 // depth = constant is exact for a target in a fronto-parallel plane at depth_value.
 TEST(CameraMomentsPlugin, ConstantDepthIsExactForAFrontoParallelTargetAtThatDepth) {
-  auto rng = test::seeded_rng(606);
+  auto rng = seeded_rng(606);
   std::uniform_real_distribution<double> u(-0.2, 0.2), roll(-3.0, 3.0), depth(0.5, 1.5);
   const Vector3 n = on_plane(1, 0).cross(on_plane(0, 1)).normalized();  // the targets' plane normal, object frame
   for (const Case& c : kCases)
@@ -397,37 +304,24 @@ TEST(CameraMomentsPlugin, ConstantDepthIsExactForAFrontoParallelTargetAtThatDept
                      Eigen::Quaterniond::FromTwoVectors(n, Vector3::UnitZ()).toRotationMatrix();
       cMo.translation() = Vector3(u(rng), u(rng), Z);  // the plane through the object origin, at depth Z
       host.set_scene(Pose::Identity(), inverse(cMo), Pose::Identity());
-      const SensorInstance sensor(plugin(), host, params_of(c, "constant", std::to_string(Z)));
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-      EXPECT_TRUE(test::rows_near(now.L_hat, test::camera_motion_interaction(sensor, host, kH), kFdRel));
-      const SensorInstance wrong(plugin(), host, params_of(c, "constant", std::to_string(1.3 * Z)));
-      EXPECT_FALSE(test::rows_near(wrong.measure(SERVOSIM_AT_CURRENT).L_hat, now.L_hat, 1e-3));
+      expect_constant_depth_is_exact(plugin(), host, params_of(c, "constant", std::to_string(Z)),
+                                     params_of(c, "constant", std::to_string(1.3 * Z)), kFd, kH);
     }
 }
 
 // A roll phi of the camera about its optical axis turns the image by -phi:
 // alpha = alpha* - phi, reported within pi/2 of alpha* (period pi).
 TEST(CameraMomentsPlugin, OrientationFollowsARollOfTheCameraWithinHalfAPeriod) {
+  const Pose wMcd = pose_at(Vector3(0.02, -0.03, -0.9));
   for (const Case& c : kCases) {
-    FakeSensorHost host;
-    add_targets(host);
-    Pose wMcd = Pose::Identity();
-    wMcd.translation() = Vector3(0.02, -0.03, -0.9);
-    host.set_scene(Pose::Identity(), wMcd, wMcd);
-    const SensorInstance sensor(plugin(), host, {{"target", c.target}, {"features", "[alpha]"}});
-    const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+    HostedSensor hs(plugin(), {{"target", c.target}, {"features", "[alpha]"}}, add_targets,
+                    {Pose::Identity(), wMcd, wMcd});
+    const Measurement star = hs.sensor.measure(SERVOSIM_AT_DESIRED);
     ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
-    for (double phi = -3.1; phi <= 3.1; phi += 0.1) {
-      SCOPED_TRACE(c.target + ", roll " + std::to_string(phi));
-      Pose roll = Pose::Identity();
-      roll.linear() = Eigen::AngleAxisd(phi, Vector3::UnitZ()).toRotationMatrix();
-      host.current[host.own_frame] = wMcd * roll;
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+    for_each_roll(hs.sensor, hs.host, wMcd, c.target + ", ", [&](double phi, const Measurement& now) {
       EXPECT_NEAR(now.s(0), star.s(0) + std::remainder(-phi, kPi), 1e-9);
       EXPECT_LE(std::abs(now.s(0) - star.s(0)), 0.5 * kPi + 1e-12);
-    }
+    });
   }
 }
 
@@ -455,16 +349,10 @@ TEST(CameraMomentsPlugin, LossOfViewIsReported) {
     SCOPED_TRACE(lc.message);
     FakeSensorHost host;
     add_targets(host);
-    Pose cMo = Pose::Identity();
-    cMo.linear() = Eigen::AngleAxisd(lc.tilt_x, Vector3::UnitX()).toRotationMatrix();
-    cMo.translation() = lc.cto;
-    Pose cdMo = Pose::Identity();
-    cdMo.translation() = Vector3(0.01, 0.02, 1.0);
-    host.set_scene(Pose::Identity(), inverse(cMo), inverse(cdMo));
+    const Pose cMo = pose_at(lc.cto, Eigen::AngleAxisd(lc.tilt_x, Vector3::UnitX()).toRotationMatrix());
+    host.set_scene(Pose::Identity(), inverse(cMo), inverse(pose_at(Vector3(0.01, 0.02, 1.0))));
     const SensorInstance sensor(plugin(), host, {{"target", lc.target}, {"features", lc.features}});
-    const Measurement m = sensor.measure(SERVOSIM_AT_CURRENT);
-    EXPECT_EQ(m.status, SERVOSIM_FEATURE_LOST) << m.error;
-    EXPECT_NE(m.error.find(lc.message), std::string::npos) << "error: '" << m.error << "'";
+    expect_lost(sensor.measure(SERVOSIM_AT_CURRENT), lc.message);
     if (lc.target != "square") {
       const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
       EXPECT_EQ(star.status, SERVOSIM_OK) << star.error;
@@ -472,16 +360,11 @@ TEST(CameraMomentsPlugin, LossOfViewIsReported) {
   }
 }
 
-struct BadCase {
-  Params params;
-  std::string message;  // a substring of the error
-};
-
 TEST(CameraMomentsPlugin, BadParametersAreRefusedWithAMessage) {
   FakeSensorHost host;
   add_targets(host);
   host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
-  const std::vector<BadCase> cases = {
+  expect_refused(plugin(), host, {
       {{{"target", "edges"}}, "camera_moments: target 'edges' is a segments target; expected polygon"},
       {{{"target", "ball"}}, "camera_moments: target 'ball' is a sphere target; expected polygon"},
       {{{"target", "nowhere"}}, "camera_moments: parameter 'target': no target 'nowhere'"},
@@ -507,14 +390,8 @@ TEST(CameraMomentsPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "poly"}, {"depth", "far"}}, "parameter 'depth': expected current, desired or constant, got 'far'"},
       {{{"target", "poly"}, {"depth", "constant"}, {"depth_value", "-1"}}, "camera_moments: depth_value must be > 0"},
       {{{"target", "poly"}, {"units", "pixels"}}, "unknown parameter 'units'"},
-  };
-  for (const BadCase& bad : cases) {
-    const test::CreateResult r = SensorInstance::try_create(plugin(), host, bad.params);
-    EXPECT_EQ(r.status, SERVOSIM_BAD_PARAMETER) << r.error;
-    EXPECT_NE(r.error.find(bad.message), std::string::npos) << "error: '" << r.error << "'\nwanted: '" << bad.message
-                                                            << "'";
-  }
+  });
 }
 
 }  // namespace
-}  // namespace servosim
+}  // namespace servosim::test

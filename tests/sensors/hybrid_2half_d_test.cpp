@@ -1,7 +1,7 @@
 // Tests of the hybrid_2half_d sensor plugin (sensors/hybrid_2half_d), through
 // its C ABI only, for both variants.
 //
-// Scenes: test::viewing_scenes (25 random, 4 at or next to the desired pose),
+// Scenes: viewing_scenes (25 random, 4 at or next to the desired pose),
 // each with a characteristic point oP within 0.1 m of the object origin; the
 // fake camera (fx = fy = 500, 1280 x 960) sees it from both poses.
 // - s and s* against exact geometry computed here (x = X/Z through the
@@ -29,36 +29,31 @@
 #include "servosim/math/se3.hpp"
 #include "servosim/vs/hybrid_2half_d.hpp"
 
-namespace servosim {
+namespace servosim::test {
 namespace {
 
-using test::FakeSensorHost;
-using test::Measurement;
-using test::Params;
-using test::SensorInstance;
 using Vector2 = Eigen::Vector2d;
 
 constexpr double kValueTol = 1e-10;
 constexpr double kExactTol = 1e-12;
-constexpr double kH = 1e-6;
 constexpr double kFdTol = 1e-6;
+const Near kExact{matrices_near, kExactTol};
+const Near kFd{matrices_near, kFdTol};
 
 const char* const kVariants[] = {"xy_logz_thetau", "cstar_t_c_xy_thetauz"};
-
-const servosim_plugin& plugin() { return test::load_sensor_plugin(SERVOSIM_TEST_PLUGIN); }
 
 bool first_variant(const std::string& variant) { return variant == "xy_logz_thetau"; }
 
 struct Scene {
-  test::ViewingScene poses;
+  ViewingScene poses;
   Vector3 oP;
 };
 
 std::vector<Scene> scenes(unsigned stream) {
-  auto rng = test::seeded_rng(stream + 1000);
+  auto rng = seeded_rng(stream + 1000);
   std::uniform_real_distribution<double> p(-0.1, 0.1);
   std::vector<Scene> out;
-  for (const auto& v : test::viewing_scenes(stream)) out.push_back({v, Vector3(p(rng), p(rng), p(rng))});
+  for (const auto& v : viewing_scenes(stream)) out.push_back({v, Vector3(p(rng), p(rng), p(rng))});
   return out;
 }
 
@@ -89,15 +84,13 @@ Geometry geometry(const FakeSensorHost& host, const Pose& wMc, const Pose& wMcd,
   Geometry g;
   g.cP = inverse(wMc) * wMo * oP;
   g.x_true = g.cP.head<2>() / g.cP.z();
-  const double u = host.truth.cx + host.truth.fx * g.x_true.x();
-  const double v = host.truth.cy + host.truth.fy * g.x_true.y();
-  g.x = Vector2((u - host.model.cx) / host.model.fx, (v - host.model.cy) / host.model.fy);
+  g.x = measured_image(host, g.cP);
   g.cdMc = inverse(wMcd) * wMc;
   return g;
 }
 
 VectorX expected_s(const std::string& variant, const Geometry& g) {
-  const Vector3 tu = test::reference_theta_u(g.cdMc.linear());
+  const Vector3 tu = reference_theta_u(g.cdMc.linear());
   VectorX s(6);
   if (first_variant(variant))
     s << g.x, std::log(g.cP.z()), tu;
@@ -108,11 +101,25 @@ VectorX expected_s(const std::string& variant, const Geometry& g) {
 
 MatrixX expected_L(const std::string& variant, const Geometry& g, double Z_hat) {
   if (first_variant(variant))
-    return hybrid_2half_d_interaction(g.x, Z_hat, test::reference_theta_u(g.cdMc.linear()));
+    return hybrid_2half_d_interaction(g.x, Z_hat, reference_theta_u(g.cdMc.linear()));
   return hybrid_2half_d_translation_interaction(g.cdMc.linear(), g.x, Z_hat);
 }
 
-std::string describe(const std::string& variant, int scene) { return variant + ", scene " + std::to_string(scene); }
+// Each variant on each scene of `stream`, on a fresh host at that scene with
+// model intrinsics `model` (null: the truth): check(variant, scene, host).
+template <typename Check>
+void for_each_variant_and_scene(unsigned stream, const servosim_camera_model* model, Check&& check) {
+  const auto all = scenes(stream);
+  for (const std::string variant : kVariants) {
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      SCOPED_TRACE(variant + ", scene " + std::to_string(i));
+      FakeSensorHost host;
+      if (model) host.model = *model;
+      host.set_scene(all[i].poses);
+      check(variant, all[i], host);
+    }
+  }
+}
 
 TEST(Hybrid2HalfDPlugin, DescriptorAndFeatureNames) {
   const servosim_plugin& p = plugin();
@@ -128,140 +135,91 @@ TEST(Hybrid2HalfDPlugin, DescriptorAndFeatureNames) {
 }
 
 TEST(Hybrid2HalfDPlugin, ErrorIsTheChaptersTaskFunction) {
-  for (const std::string variant : kVariants) {
-    const auto all = scenes(501);
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      SCOPED_TRACE(describe(variant, static_cast<int>(i)));
-      const Scene& sc = all[i];
-      FakeSensorHost host;
-      host.set_scene(sc.poses.wMo, sc.poses.wMc, sc.poses.wMcd);
-      const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-      ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
-      ASSERT_TRUE(now.all_valid());
-      ASSERT_TRUE(star.all_valid());
+  for_each_variant_and_scene(501, nullptr, [](const std::string& variant, const Scene& sc, FakeSensorHost& host) {
+    const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
+    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+    const Measurement star = sensor.measure(SERVOSIM_AT_DESIRED);
+    ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+    ASSERT_EQ(star.status, SERVOSIM_OK) << star.error;
+    ASSERT_TRUE(now.all_valid());
+    ASSERT_TRUE(star.all_valid());
 
-      const Geometry g = geometry(host, sc.poses.wMc, sc.poses.wMcd, sc.poses.wMo, sc.oP);
-      const Geometry gd = geometry(host, sc.poses.wMcd, sc.poses.wMcd, sc.poses.wMo, sc.oP);
-      EXPECT_TRUE(test::matrices_near(now.s, expected_s(variant, g), kValueTol));
-      EXPECT_TRUE(test::matrices_near(star.s, expected_s(variant, gd), kValueTol));
-      // The rows that vanish at the desired pose are exactly 0 in s*.
-      if (first_variant(variant)) {
-        EXPECT_TRUE(star.s.tail<3>().isZero(0.0));
-      } else {
-        EXPECT_TRUE(star.s.head<3>().isZero(0.0));
-        EXPECT_EQ(star.s(5), 0.0);
-      }
-
-      // e = s - s* is the chapter's e ([6.73] / [6.75] as engine/vs writes it).
-      const VectorX chapter_e = first_variant(variant)
-                                    ? VectorX(hybrid_2half_d_feature(g.x, g.cP.z(), gd.x, gd.cP.z(), g.cdMc.linear()).s)
-                                    : VectorX(hybrid_2half_d_translation_feature(g.cdMc, g.x, g.cP.z(), gd.x).s);
-      EXPECT_TRUE(test::matrices_near(now.s - star.s, chapter_e, kValueTol));
-
-      EXPECT_TRUE(test::matrices_near(now.L_hat, expected_L(variant, g, g.cP.z()), kExactTol));
-      EXPECT_TRUE(test::matrices_near(star.L_hat, expected_L(variant, gd, gd.cP.z()), kExactTol));
-      EXPECT_TRUE(test::matrices_near(now.L_true, now.L_hat, kExactTol));  // exact model, true depth
+    const Geometry g = geometry(host, sc.poses.wMc, sc.poses.wMcd, sc.poses.wMo, sc.oP);
+    const Geometry gd = geometry(host, sc.poses.wMcd, sc.poses.wMcd, sc.poses.wMo, sc.oP);
+    EXPECT_TRUE(matrices_near(now.s, expected_s(variant, g), kValueTol));
+    EXPECT_TRUE(matrices_near(star.s, expected_s(variant, gd), kValueTol));
+    // The rows that vanish at the desired pose are exactly 0 in s*.
+    if (first_variant(variant)) {
+      EXPECT_TRUE(star.s.tail<3>().isZero(0.0));
+    } else {
+      EXPECT_TRUE(star.s.head<3>().isZero(0.0));
+      EXPECT_EQ(star.s(5), 0.0);
     }
-  }
+
+    // e = s - s* is the chapter's e ([6.73] / [6.75] as engine/vs writes it).
+    const VectorX chapter_e = first_variant(variant)
+                                  ? VectorX(hybrid_2half_d_feature(g.x, g.cP.z(), gd.x, gd.cP.z(), g.cdMc.linear()).s)
+                                  : VectorX(hybrid_2half_d_translation_feature(g.cdMc, g.x, g.cP.z(), gd.x).s);
+    EXPECT_TRUE(matrices_near(now.s - star.s, chapter_e, kValueTol));
+
+    EXPECT_TRUE(matrices_near(now.L_hat, expected_L(variant, g, g.cP.z()), kExactTol));
+    EXPECT_TRUE(matrices_near(star.L_hat, expected_L(variant, gd, gd.cP.z()), kExactTol));
+    EXPECT_TRUE(matrices_near(now.L_true, now.L_hat, kExactTol));  // exact model, true depth
+  });
 }
 
 TEST(Hybrid2HalfDPlugin, DepthParameterChoosesTheDepthOfLHat) {
-  for (const std::string variant : kVariants) {
-    const auto all = scenes(502);
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      SCOPED_TRACE(describe(variant, static_cast<int>(i)));
-      const Scene& sc = all[i];
-      FakeSensorHost host;
-      host.set_scene(sc.poses.wMo, sc.poses.wMc, sc.poses.wMcd);
-      const Geometry g = geometry(host, sc.poses.wMc, sc.poses.wMcd, sc.poses.wMo, sc.oP);
-      const Geometry gd = geometry(host, sc.poses.wMcd, sc.poses.wMcd, sc.poses.wMo, sc.oP);
-      const double Z_star = gd.cP.z();
+  for_each_variant_and_scene(502, nullptr, [](const std::string& variant, const Scene& sc, FakeSensorHost& host) {
+    const Geometry g = geometry(host, sc.poses.wMc, sc.poses.wMcd, sc.poses.wMo, sc.oP);
+    const Geometry gd = geometry(host, sc.poses.wMcd, sc.poses.wMcd, sc.poses.wMo, sc.oP);
+    const double Z_star = gd.cP.z();
 
-      const SensorInstance desired(plugin(), host, params_of(variant, sc.oP, "desired"));
-      const SensorInstance constant(plugin(), host, params_of(variant, sc.oP, "constant", 0.8));
-      const Measurement a = desired.measure(SERVOSIM_AT_CURRENT);
-      const Measurement b = constant.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(a.status, SERVOSIM_OK) << a.error;
-      ASSERT_EQ(b.status, SERVOSIM_OK) << b.error;
-      EXPECT_TRUE(test::matrices_near(a.L_hat, expected_L(variant, g, Z_star), kExactTol));
-      EXPECT_TRUE(test::matrices_near(b.L_hat, expected_L(variant, g, 0.8), kExactTol));
-      // s does not depend on the depth chosen for L_hat; L_true stays exact.
-      EXPECT_TRUE(test::matrices_near(a.s, expected_s(variant, g), kValueTol));
-      EXPECT_TRUE(test::matrices_near(b.s, expected_s(variant, g), kValueTol));
-      EXPECT_TRUE(test::matrices_near(a.L_true, expected_L(variant, g, g.cP.z()), kExactTol));
-      // At the desired pose, depth current and desired coincide.
-      const Measurement star = desired.measure(SERVOSIM_AT_DESIRED);
-      EXPECT_TRUE(test::matrices_near(star.L_hat, expected_L(variant, gd, Z_star), kExactTol));
-    }
-  }
+    const SensorInstance desired(plugin(), host, params_of(variant, sc.oP, "desired"));
+    const SensorInstance constant(plugin(), host, params_of(variant, sc.oP, "constant", 0.8));
+    const Measurement a = desired.measure(SERVOSIM_AT_CURRENT);
+    const Measurement b = constant.measure(SERVOSIM_AT_CURRENT);
+    ASSERT_EQ(a.status, SERVOSIM_OK) << a.error;
+    ASSERT_EQ(b.status, SERVOSIM_OK) << b.error;
+    EXPECT_TRUE(matrices_near(a.L_hat, expected_L(variant, g, Z_star), kExactTol));
+    EXPECT_TRUE(matrices_near(b.L_hat, expected_L(variant, g, 0.8), kExactTol));
+    // s does not depend on the depth chosen for L_hat; L_true stays exact.
+    EXPECT_TRUE(matrices_near(a.s, expected_s(variant, g), kValueTol));
+    EXPECT_TRUE(matrices_near(b.s, expected_s(variant, g), kValueTol));
+    EXPECT_TRUE(matrices_near(a.L_true, expected_L(variant, g, g.cP.z()), kExactTol));
+    // At the desired pose, depth current and desired coincide.
+    const Measurement star = desired.measure(SERVOSIM_AT_DESIRED);
+    EXPECT_TRUE(matrices_near(star.L_hat, expected_L(variant, gd, Z_star), kExactTol));
+  });
 }
 
 TEST(Hybrid2HalfDPlugin, InteractionMatrixMatchesFiniteDifferencesOfCameraMotion) {
-  for (const std::string variant : kVariants) {
-    const auto all = scenes(503);
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      SCOPED_TRACE(describe(variant, static_cast<int>(i)));
-      const Scene& sc = all[i];
-      FakeSensorHost host;
-      host.set_scene(sc.poses.wMo, sc.poses.wMc, sc.poses.wMcd);
-      const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-      ASSERT_TRUE(now.all_valid());
-      const MatrixX L_fd = test::camera_motion_interaction(sensor, host, kH);
-      EXPECT_TRUE(test::matrices_near(now.L_hat, L_fd, kFdTol));
-      EXPECT_TRUE(test::matrices_near(now.L_true, L_fd, kFdTol));
-    }
-  }
+  for_each_variant_and_scene(503, nullptr, [](const std::string& variant, const Scene& sc, FakeSensorHost& host) {
+    const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
+    expect_matches_camera_motion(sensor, host, kFd, kH, FdOptions{/*L_true=*/true, /*all_valid=*/true});
+  });
 }
 
 // Wrong model intrinsics: x is read through them, so s and L_hat carry the
 // error; L_true stays the exact derivative of the s that is measured.
 TEST(Hybrid2HalfDPlugin, CalibrationErrorsShowInSAndLHat) {
-  for (const std::string variant : kVariants) {
-    const auto all = scenes(504);
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      SCOPED_TRACE(describe(variant, static_cast<int>(i)));
-      const Scene& sc = all[i];
-      FakeSensorHost host;
-      host.model = {550.0, 470.0, 600.0, 500.0, 1280, 960};
-      host.set_scene(sc.poses.wMo, sc.poses.wMc, sc.poses.wMcd);
-      const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
-      const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
-      const Geometry g = geometry(host, sc.poses.wMc, sc.poses.wMcd, sc.poses.wMo, sc.oP);
-      ASSERT_GT((g.x - g.x_true).norm(), 1e-3);
-      EXPECT_TRUE(test::matrices_near(now.s, expected_s(variant, g), kValueTol));
-      EXPECT_TRUE(test::matrices_near(now.L_hat, expected_L(variant, g, g.cP.z()), kExactTol));
-      EXPECT_TRUE(test::matrices_near(now.L_true, test::camera_motion_interaction(sensor, host, kH), kFdTol));
-      EXPECT_GT((now.L_hat - now.L_true).cwiseAbs().maxCoeff(), 1e-3);
-    }
-  }
+  for_each_variant_and_scene(504, &kWrongModel, [](const std::string& variant, const Scene& sc, FakeSensorHost& host) {
+    const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
+    const Measurement now = sensor.measure(SERVOSIM_AT_CURRENT);
+    ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+    const Geometry g = geometry(host, sc.poses.wMc, sc.poses.wMcd, sc.poses.wMo, sc.oP);
+    ASSERT_GT((g.x - g.x_true).norm(), 1e-3);
+    EXPECT_TRUE(matrices_near(now.s, expected_s(variant, g), kValueTol));
+    EXPECT_TRUE(matrices_near(now.L_hat, expected_L(variant, g, g.cP.z()), kExactTol));
+    EXPECT_TRUE(matrices_near(now.L_true, camera_motion_interaction(sensor, host, kH), kFdTol));
+    EXPECT_GT((now.L_hat - now.L_true).cwiseAbs().maxCoeff(), 1e-3);
+  });
 }
 
 TEST(Hybrid2HalfDPlugin, DesiredFeaturesEqualThoseMeasuredAtTheDesiredPose) {
-  for (const std::string variant : kVariants) {
-    const auto all = scenes(505);
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      SCOPED_TRACE(describe(variant, static_cast<int>(i)));
-      const Scene& sc = all[i];
-      FakeSensorHost host;
-      host.model = {520.0, 490.0, 630.0, 470.0, 1280, 960};
-      host.set_scene(sc.poses.wMo, sc.poses.wMc, sc.poses.wMcd);
-      const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
-      const Measurement computed = sensor.measure(SERVOSIM_AT_DESIRED);
-      host.current[host.own_frame] = sc.poses.wMcd;  // the host "learning" s*
-      const Measurement learned = sensor.measure(SERVOSIM_AT_CURRENT);
-      ASSERT_EQ(computed.status, SERVOSIM_OK) << computed.error;
-      ASSERT_EQ(learned.status, SERVOSIM_OK) << learned.error;
-      EXPECT_TRUE(test::matrices_near(learned.s, computed.s, kExactTol));
-      EXPECT_TRUE(test::matrices_near(learned.L_hat, computed.L_hat, kExactTol));
-      EXPECT_TRUE(test::matrices_near(learned.L_true, computed.L_true, kExactTol));
-    }
-  }
+  for_each_variant_and_scene(505, &kOtherModel, [](const std::string& variant, const Scene& sc, FakeSensorHost& host) {
+    const SensorInstance sensor(plugin(), host, params_of(variant, sc.oP));
+    expect_desired_equals_learned(sensor, host, sc.poses.wMcd, kExact, kExact, /*with_true=*/true);
+  });
 }
 
 // The point outside the image: its x, y rows are invalid (s and L zero
@@ -310,15 +268,10 @@ TEST(Hybrid2HalfDPlugin, RowsOfALostPointAreInvalid) {
   }
 }
 
-struct BadCase {
-  Params params;
-  std::string message;  // a substring of the error; the status is SERVOSIM_BAD_PARAMETER
-};
-
 TEST(Hybrid2HalfDPlugin, BadParametersAreRefusedWithAMessage) {
   FakeSensorHost host;
   host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
-  const std::vector<BadCase> cases = {
+  expect_refused(plugin(), host, {
       {{{"object", "object"}, {"variant", "xy"}},
        "hybrid_2half_d: parameter 'variant': expected xy_logz_thetau or cstar_t_c_xy_thetauz, got 'xy'"},
       {{{"object", "object"}, {"depth", "deep"}},
@@ -330,14 +283,8 @@ TEST(Hybrid2HalfDPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"object", "object"}, {"point", "0.1"}}, "parameter 'point' of plugin 'hybrid_2half_d': expected"},
       {{{"variant", "xy_logz_thetau"}}, "missing required parameter 'object'"},
       {{{"object", "nowhere"}}, "hybrid_2half_d: parameter 'object': no frame 'nowhere'"},
-  };
-  for (const BadCase& bad : cases) {
-    const test::CreateResult r = SensorInstance::try_create(plugin(), host, bad.params);
-    EXPECT_EQ(r.status, SERVOSIM_BAD_PARAMETER) << r.error;
-    EXPECT_NE(r.error.find(bad.message), std::string::npos) << "error: '" << r.error << "'\nwanted: '" << bad.message
-                                                            << "'";
-  }
+  });
 }
 
 }  // namespace
-}  // namespace servosim
+}  // namespace servosim::test

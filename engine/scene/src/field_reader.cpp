@@ -7,6 +7,8 @@
 #include <limits>
 #include <utility>
 
+#include "servosim/scene/suggest.hpp"
+
 namespace servosim::scene::detail {
 
 std::string child_path(const std::string& path, const std::string& key) {
@@ -37,21 +39,9 @@ void fail_expected(const YamlNode& node, const std::string& path, const std::str
 
 namespace {
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                        std::tolower(static_cast<unsigned char>(b[j - 1]));
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
+// A key's case is a typo like any other ("FX" for "fx").
+std::size_t key_distance(const std::string& a, const std::string& b) {
+  return edit_distance(a, b, LetterCase::Ignored);
 }
 
 std::string quoted_list(const std::vector<std::string>& names, const std::string& last_separator) {
@@ -68,10 +58,10 @@ std::string quoted_list(const std::vector<std::string>& names, const std::string
 std::string suggest_key(const std::string& key, const std::vector<std::string>& allowed) {
   const std::size_t threshold = key.size() <= 3 ? 1 : key.size() <= 8 ? 2 : 3;
   std::size_t best = std::numeric_limits<std::size_t>::max();
-  for (const std::string& candidate : allowed) best = std::min(best, edit_distance(key, candidate));
+  for (const std::string& candidate : allowed) best = std::min(best, key_distance(key, candidate));
   std::vector<std::string> near;
   for (const std::string& candidate : allowed) {
-    const bool close = best <= threshold && edit_distance(key, candidate) == best;
+    const bool close = best <= threshold && key_distance(key, candidate) == best;
     const bool prefix = key.size() >= 3 && candidate.rfind(key, 0) == 0;
     if (close || prefix) near.push_back(candidate);
   }

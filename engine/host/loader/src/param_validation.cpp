@@ -1,31 +1,15 @@
 #include "servosim/loader/param_validation.hpp"
 
-#include <algorithm>
 #include <map>
 
 #include "servosim/abi_names.hpp"
 #include "servosim/loader/plugin_error.hpp"
+#include "servosim/scene/suggest.hpp"
 #include "servosim/sdk_params.hpp"
 
 namespace servosim::loader {
 
 namespace {
-
-// Levenshtein distance, for "did you mean".
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
 
 std::string at(const scene::SourceMark& mark) {
   const std::string m = format_mark(mark);
@@ -79,7 +63,7 @@ ParamSet validate_params(const Plugin& plugin, const std::vector<scene::PluginPa
       const ParamInfo* best = nullptr;
       std::size_t best_distance = 3;  // suggest only close names
       for (const ParamInfo& p : plugin.params) {
-        const std::size_t d = edit_distance(g.key, p.name);
+        const std::size_t d = scene::edit_distance(g.key, p.name, scene::LetterCase::Sensitive);
         if (d < best_distance) {
           best = &p;
           best_distance = d;
