@@ -7,8 +7,8 @@
 //   identity   C = I_6, D = L_hat^-1     [6.67] (k = 6 only)
 //   transpose  C = L_hat^T               (gradient law)
 // D = C except for identity. The gain lambda is the host's (constant or
-// adaptive). C goes back to the host for the stability diagnostics [6.66],
-// [6.68], [6.81]; a singular matrix stops the run with SERVOSIM_SINGULAR.
+// adaptive). D goes back to the host, which logs the stability product D L_s
+// [6.79], [6.81]; a singular matrix stops the run with SERVOSIM_SINGULAR.
 //
 // feedforward: de/dt_hat from two successive iterations [6.102],
 //   de/dt_hat = (e_k - e_{k-1}) / dt - L_mid v_applied,  L_mid = (L_hat_k + L_hat_{k-1}) / 2,
