@@ -166,6 +166,14 @@ TEST(PluginRegistry, UnknownNameListsSearchPathAndKnownNames) {
   EXPECT_TRUE(contains(e, "SERVOSIM_PLUGIN_PATH")) << e;
 }
 
+TEST(PluginRegistry, MisspelledNameSuggestsTheNearestKnownOne) {
+  const PluginRegistry registry({fixture_dir("good_sensor"), fixture_dir("good_controller")});
+  EXPECT_TRUE(contains(get_error(registry, "good_sensr"), "(did you mean 'good_sensor'?)"));
+  EXPECT_TRUE(contains(get_error(registry, "good_controler"), "(did you mean 'good_controller'?)"));
+  // Nothing close: no suggestion.
+  EXPECT_FALSE(contains(get_error(registry, "zzz"), "did you mean"));
+}
+
 TEST(PluginRegistry, WrongKindIsAnError) {
   const PluginRegistry registry({fixture_dir("good_sensor")});
   try {

@@ -10,6 +10,7 @@
 
 #include "servosim/abi_names.hpp"
 #include "servosim/loader/plugin_error.hpp"
+#include "servosim/scene/suggest.hpp"
 #include "servosim/sdk_params.hpp"
 
 #ifndef SERVOSIM_BUILD_DIR
@@ -263,7 +264,18 @@ const Plugin& PluginRegistry::get(const std::string& name) const {
   }
   std::vector<std::string> known;
   for (const auto& [n, p] : plugins_) known.push_back(n);
-  std::string message = "no plugin named '" + name + "'\n  searched: " +
+  // The nearest known name, when it is a plausible misspelling.
+  std::string nearest;
+  std::size_t best = std::max<std::size_t>(2, name.size() / 3) + 1;
+  for (const std::string& n : known) {
+    const std::size_t d = scene::edit_distance(name, n, scene::LetterCase::Sensitive);
+    if (d < best) {
+      best = d;
+      nearest = n;
+    }
+  }
+  std::string message = "no plugin named '" + name + "'" +
+                        (nearest.empty() ? std::string() : " (did you mean '" + nearest + "'?)") + "\n  searched: " +
                         (dirs.empty() ? std::string("(empty search path)") : join(dirs, ", ")) +
                         "\n  known plugins: " + (known.empty() ? std::string("(none)") : join(known, ", "));
   if (!refusals_.empty()) {
