@@ -1,8 +1,6 @@
 #include "servosim/host/simulation.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "servosim/math/linalg.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/math/theta_u.hpp"
 #include "servosim/math/twist_transform.hpp"
@@ -108,7 +107,6 @@ struct Simulation::Impl {
   std::vector<uint8_t> valid;
   bool have_true = true;  // every sensor gives L_true: stability diagnostics possible
   RowMajorC C;
-  Eigen::JacobiSVD<MatrixX> svd;
   Eigen::SelfAdjointEigenSolver<Matrix6> eig_LtL;
   Vector6 v = Vector6::Zero();
   Vector6 v_applied = Vector6::Zero();
@@ -214,7 +212,6 @@ Simulation::Impl::Impl(const scene::Scene& sc, const PluginResolver& resolve) : 
   create_controller(resolve);
   learn_desired();
   make_log();
-  svd = Eigen::JacobiSVD<MatrixX>(k, 6);
 }
 
 // The camera is the controlled one, or carried by it (through mounts): its
@@ -412,11 +409,8 @@ void Simulation::Impl::rank_and_condition(int& rank, double& cond) {
     cond = std::sqrt(lmax / lmin);
     return;
   }
-  svd.compute(L_hat);
-  const auto& sigma = svd.singularValues();
-  rank = 0;
-  for (Eigen::Index i = 0; i < sigma.size(); ++i) rank += sigma(i) > kSingularTolerance * sigma(0) ? 1 : 0;
-  cond = sigma(sigma.size() - 1) > 0.0 ? sigma(0) / sigma(sigma.size() - 1) : std::numeric_limits<double>::infinity();
+  rank = servosim::rank(L_hat, kSingularTolerance);  // the rare, near-singular case: SVD
+  cond = condition_number(L_hat);
 }
 
 double Simulation::Impl::stability_min_eig() {
