@@ -61,34 +61,23 @@ void BM_PolygonAreaCentroidOrientation(benchmark::State& state) {
 BENCHMARK(BM_PolygonAreaCentroidOrientation);
 
 // One control-law evaluation v = -lambda L+ (s - s*) for 4 points (8x6): L,
-// its pseudo-inverse and the velocity, the figure to compare with ViSP.
-void BM_FourPointControlLaw(benchmark::State& state) {
+// its pseudo-inverse and the velocity, the figure to compare with ViSP. Run
+// with the fast QR path and with the SVD one (its fallback), for comparison
+// with ViSP's 8x6 pseudo-inverse.
+template <typename PseudoInverse>
+void BM_FourPointControlLaw(benchmark::State& state, PseudoInverse pinv) {
   FourPoints f;
   const double lambda = 0.5;
   for (auto _ : state) {
     benchmark::DoNotOptimize(f.s);
     const InteractionMatrix<8> L = points_interaction<4>(f.s, f.Z);
-    const Eigen::Matrix<double, 6, 8> L_pinv = pseudo_inverse_tall(L);
+    const Eigen::Matrix<double, 6, 8> L_pinv = pinv(L);
     const Vector6 v = -lambda * (L_pinv * (f.s - f.s_star));
     benchmark::DoNotOptimize(v);
   }
 }
-BENCHMARK(BM_FourPointControlLaw);
-
-// The same with the SVD pseudo-inverse (the fallback of the fast path), for
-// comparison with ViSP's 8x6 pseudo-inverse.
-void BM_FourPointControlLawSvd(benchmark::State& state) {
-  FourPoints f;
-  const double lambda = 0.5;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(f.s);
-    const InteractionMatrix<8> L = points_interaction<4>(f.s, f.Z);
-    const Eigen::Matrix<double, 6, 8> L_pinv = pseudo_inverse(L);
-    const Vector6 v = -lambda * (L_pinv * (f.s - f.s_star));
-    benchmark::DoNotOptimize(v);
-  }
-}
-BENCHMARK(BM_FourPointControlLawSvd);
+BENCHMARK_CAPTURE(BM_FourPointControlLaw, qr, [](const InteractionMatrix<8>& L) { return pseudo_inverse_tall(L); });
+BENCHMARK_CAPTURE(BM_FourPointControlLaw, svd, [](const InteractionMatrix<8>& L) { return pseudo_inverse(L); });
 
 void BM_PseudoInverse8x6(benchmark::State& state) {
   FourPoints f;
