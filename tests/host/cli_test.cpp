@@ -7,8 +7,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
+
+#include "read_file.hpp"
 
 namespace {
 
@@ -35,13 +36,6 @@ Result servosim(const std::string& args) {
   return r;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::path(testing::TempDir()) / ("servosim_cli_" + name);
   fs::remove_all(d);
@@ -59,23 +53,23 @@ TEST(Cli, RunWritesLogSummaryAndPlotsAndExitsZero) {
     EXPECT_GT(fs::file_size(out / f), 100u) << f;
     EXPECT_NE(r.output.find((out / f).string()), std::string::npos) << "the run lists " << f;
   }
-  const std::string log = slurp(out / "log.csv");
+  const std::string log = servosim::test::read_file(out / "log.csv");
   const std::string header = log.substr(0, log.find('\n'));
   for (const char* c : {"iteration,", ",time,", ",error_norm,", ",v_x,", ",v_y,", ",v_z,", ",w_x,", ",w_y,", ",w_z,"})
     EXPECT_NE(header.find(c), std::string::npos) << c;
-  EXPECT_NE(slurp(out / "summary.json").find("\"converged\": true"), std::string::npos);
+  EXPECT_NE(servosim::test::read_file(out / "summary.json").find("\"converged\": true"), std::string::npos);
   // PNG signature.
-  EXPECT_EQ(slurp(out / "velocity.png").substr(1, 3), "PNG");
+  EXPECT_EQ(servosim::test::read_file(out / "velocity.png").substr(1, 3), "PNG");
 }
 
 TEST(Cli, SameSceneGivesByteIdenticalLog) {
   const fs::path a = fresh_dir("a"), b = fresh_dir("b");
   ASSERT_EQ(servosim("run -q --no-plots " + kScenes + "square_ibvs_current.yaml --out " + a.string()).code, 0);
   ASSERT_EQ(servosim("run -q --no-plots " + kScenes + "square_ibvs_current.yaml --out " + b.string()).code, 0);
-  const std::string la = slurp(a / "log.csv");
+  const std::string la = servosim::test::read_file(a / "log.csv");
   EXPECT_GT(la.size(), 1000u);
-  EXPECT_EQ(la, slurp(b / "log.csv"));
-  EXPECT_EQ(slurp(a / "summary.json"), slurp(b / "summary.json"));
+  EXPECT_EQ(la, servosim::test::read_file(b / "log.csv"));
+  EXPECT_EQ(servosim::test::read_file(a / "summary.json"), servosim::test::read_file(b / "summary.json"));
 }
 
 TEST(Cli, NotConvergedExitsOne) {
@@ -83,7 +77,7 @@ TEST(Cli, NotConvergedExitsOne) {
   const Result r = servosim("run --no-plots " + kTestScenes + "local_minimum.yaml --out " + out.string());
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("local_minimum"), std::string::npos) << r.output;
-  EXPECT_NE(slurp(out / "summary.json").find("\"reason\": \"local_minimum\""), std::string::npos);
+  EXPECT_NE(servosim::test::read_file(out / "summary.json").find("\"reason\": \"local_minimum\""), std::string::npos);
 }
 
 TEST(Cli, BadSceneExitsTwoWithFileLineAndColumn) {

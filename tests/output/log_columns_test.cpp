@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "read_file.hpp"
 
 namespace servosim::output {
 namespace {
@@ -37,11 +37,8 @@ TEST(LogColumns, RejectsDuplicateFeatureNames) {
 
 // docs/outputs.md names every column the layout has.
 TEST(LogColumns, DocumentedInOutputsMd) {
-  std::ifstream in(std::string(SERVOSIM_DOCS_DIR) + "/outputs.md");
-  ASSERT_TRUE(in) << "cannot read docs/outputs.md";
-  std::ostringstream s;
-  s << in.rdbuf();
-  const std::string doc = s.str();
+  const std::string doc = test::read_file(std::string(SERVOSIM_DOCS_DIR) + "/outputs.md");
+  ASSERT_FALSE(doc.empty()) << "cannot read docs/outputs.md";
   for (const Column& c : standard_columns({})) EXPECT_NE(doc.find("`" + c.name + "`"), std::string::npos) << c.name;
   for (const char* pattern : {"`s_<name>`", "`sstar_<name>`", "`e_<name>`"})
     EXPECT_NE(doc.find(pattern), std::string::npos) << pattern;
