@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "finite_difference.hpp"
-#include "servosim/math/linalg.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/math/theta_u.hpp"
+#include "servosim/vs/control_law.hpp"
 #include "servosim/vs/point_feature.hpp"
 
 namespace servosim {
@@ -209,7 +209,8 @@ TrackingRun run_tracking(const Scenario& sc, Law law, double lambda, double dt, 
     const double t = k * dt;
     const PointsView cur = view(wMc.inverse() * sc.wMo(t));
     const VectorX e = cur.s - star.s;
-    const MatrixX C = pseudo_inverse(cur.L);  // current L-hat, exact depths
+    Regulator<Eigen::Dynamic> regulator(Combination::Current, static_cast<int>(e.size()));  // C = L+, exact depths
+    EXPECT_TRUE(regulator.update(cur.L, cur.L));
     VectorX estimate;
     switch (law) {
       case Law::Plain: break;
@@ -222,7 +223,8 @@ TrackingRun run_tracking(const Scenario& sc, Law law, double lambda, double dt, 
         estimate = motion.estimate();
         break;
     }
-    const Vector6 v = tracking_velocity(C, e, lambda, estimate);
+    // v = -C (lambda e + de/dt_hat) [6.64], as the tracking plugin applies it.
+    const Vector6 v = estimate.size() == 0 ? regulator.velocity(lambda, e) : regulator.velocity(lambda, e, estimate);
     out.e_norm.push_back(e.norm());
     out.e_last = e;
     out.estimate_last = estimate;
@@ -324,11 +326,6 @@ TEST(MotionEstimator, IsZeroForAStaticTargetAndTheTargetVelocityForAStillCamera)
 }
 
 TEST(Tracking, BadInputThrows) {
-  EXPECT_THROW(tracking_velocity(MatrixX::Zero(5, 8), VectorX::Zero(8), 0.5), std::invalid_argument);
-  EXPECT_THROW(tracking_velocity(MatrixX::Zero(6, 8), VectorX::Zero(7), 0.5), std::invalid_argument);
-  EXPECT_THROW(tracking_velocity(MatrixX::Zero(6, 8), VectorX::Zero(8), 0.5, VectorX::Zero(3)),
-               std::invalid_argument);
-  EXPECT_THROW(tracking_velocity(MatrixX::Zero(6, 8), VectorX::Zero(8), -0.5), std::invalid_argument);
   MotionEstimator est(kQ, kR);
   EXPECT_THROW(est.update(VectorX::Zero(8), MatrixX::Zero(7, 6), Vector6::Zero(), 0.04), std::invalid_argument);
   EXPECT_THROW(est.update(VectorX::Zero(8), MatrixX::Zero(8, 6), Vector6::Zero(), 0.0), std::invalid_argument);

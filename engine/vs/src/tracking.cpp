@@ -4,6 +4,7 @@
 #include <string>
 
 #include "servosim/math/check.hpp"
+#include "servosim/vs/control_law.hpp"
 
 namespace servosim {
 
@@ -19,19 +20,6 @@ void require_positive(double value, const char* who, const char* name) {
 }
 
 }  // namespace
-
-Vector6 tracking_velocity(const MatrixX& C, const VectorX& e, double lambda, const VectorX& de_dt_hat) {
-  constexpr const char* who = "tracking_velocity";
-  require(C.rows() == 6, who, "C must have 6 rows, its row count", static_cast<double>(C.rows()));
-  require_size(e.size(), C.cols(), who, "e (one row per column of C)");
-  require(lambda >= 0.0 && std::isfinite(lambda), who, "lambda must be finite and >= 0", lambda);
-  require_finite(C, who, "C");
-  require_finite(e, who, "e");
-  if (de_dt_hat.size() == 0) return -lambda * C * e;
-  require_size(de_dt_hat.size(), e.size(), who, "de/dt_hat");
-  require_finite(de_dt_hat, who, "de/dt_hat");
-  return -C * (lambda * e + de_dt_hat);  // [6.64] with C L-hat = I
-}
 
 // --- IntegralEstimator [6.101] ------------------------------------------------
 
@@ -130,8 +118,8 @@ void MotionEstimator::update(const VectorX& e, const MatrixX& L_hat, const Vecto
   require_finite(v_applied, who, "v_applied");
   if (has_previous_) {
     require_size(e.size(), e_prev_.size(), who, "e");
-    const MatrixX L_mid = 0.5 * (L_prev_ + L_hat);
-    raw_ = (e - e_prev_) / dt - L_mid * v_applied;  // [6.102]
+    raw_.resize(e.size());
+    estimate_error_rate_into(e, e_prev_, dt, 0.5 * (L_prev_ + L_hat), v_applied, raw_);  // [6.102], L mid-period
     filter_.update(raw_, dt);
     estimate_ = filter_.value();
   } else {

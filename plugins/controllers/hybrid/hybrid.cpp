@@ -19,7 +19,6 @@
 #include <string>
 #include <vector>
 
-#include "servosim/math/linalg.hpp"
 #include "servosim/sdk.hpp"
 #include "servosim/vs/hybrid_task.hpp"
 
@@ -85,8 +84,8 @@ class HybridController : public sdk::Controller {
         throw sdk::Error(SERVOSIM_FEATURE_LOST, "hybrid: primary feature row " + std::to_string(r) + " is not valid");
 
     L_hat_ = in.L_hat;
-    const int rank_L = rank(L_hat_);
-    if (rank_L < 1) throw sdk::Error(SERVOSIM_SINGULAR, "hybrid: L_hat has rank 0, there is no visual task");
+    // Rank 0 means L_hat = 0 (hybrid_task finds the rank itself, by SVD).
+    if (L_hat_.isZero(0.0)) throw sdk::Error(SERVOSIM_SINGULAR, "hybrid: L_hat has rank 0, there is no visual task");
     const HybridTask task = hybrid_task(L_hat_);
 
     if (task.k == task.m && c_source_ == CSource::Desired && !warned_identity_) {

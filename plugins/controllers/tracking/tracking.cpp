@@ -12,22 +12,22 @@
 //             of L-hat over the period, smoothed by a constant-velocity Kalman
 //             filter (process_noise, measurement_noise)
 // The estimators restart when the number of features changes or the
-// iterations are not consecutive. C goes back to the host for the stability
-// diagnostics; an L of rank < min(k, 6) stops the run (SERVOSIM_SINGULAR).
-#include <algorithm>
+// iterations are not consecutive. C comes from the regulator's Regulator
+// (control_law.hpp) and goes back to the host for the stability diagnostics;
+// an L of rank < min(k, 6) stops the run (SERVOSIM_SINGULAR).
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
-#include "servosim/math/linalg.hpp"
 #include "servosim/sdk.hpp"
+#include "servosim/vs/control_law.hpp"
 #include "servosim/vs/tracking.hpp"
 
 namespace servosim::controllers {
 namespace {
 
 enum class Estimator { None, Integral, Kalman };
-enum class CSource { Current, Desired, Mean };
 
 Estimator parse_estimator(const std::string& text) {
   if (text == "none") return Estimator::None;
@@ -37,10 +37,11 @@ Estimator parse_estimator(const std::string& text) {
                               text + "'");
 }
 
-CSource parse_c_source(const std::string& text) {
-  if (text == "current") return CSource::Current;
-  if (text == "desired") return CSource::Desired;
-  if (text == "mean") return CSource::Mean;
+// The regulator's choices of C that suit tracking: C = L+ of L-hat, L* or their mean.
+Combination parse_c_source(const std::string& text) {
+  if (text == "current") return Combination::Current;
+  if (text == "desired") return Combination::Desired;
+  if (text == "mean") return Combination::Mean;
   throw std::invalid_argument("parameter 'combination' of plugin 'tracking': expected current, desired or mean, got '" +
                               text + "'");
 }
@@ -79,18 +80,10 @@ class TrackingController : public sdk::Controller {
     }
     previous_iteration_ = in.iteration;
 
-    switch (c_source_) {
-      case CSource::Current: L_ = in.L_hat; break;
-      case CSource::Desired: L_ = in.L_star; break;
-      case CSource::Mean: L_ = 0.5 * (in.L_hat + in.L_star); break;
-    }
-    int r = 0;
-    C_ = pseudo_inverse_tall(L_, kDefaultRankTolerance, &r);
-    const int needed = std::min(in.k, 6);
-    if (r < needed)
-      throw sdk::Error(SERVOSIM_SINGULAR, "tracking: L of C = L+ has rank " + std::to_string(r) + " < " +
-                                              std::to_string(needed));
-    out.set_C(C_);
+    if (!regulator_ || regulator_->k() != in.k) regulator_.emplace(c_source_, in.k);
+    Regulator<Eigen::Dynamic>& reg = *regulator_;
+    if (!reg.update(in.L_hat, in.L_star)) throw sdk::Error(SERVOSIM_SINGULAR, "tracking: " + reg.singularity_message());
+    out.set_C(reg.control_matrix());
 
     e_ = in.e;
     switch (estimator_) {
@@ -104,17 +97,18 @@ class TrackingController : public sdk::Controller {
         rate_ = motion_.estimate();
         break;
     }
-    out.v = tracking_velocity(C_, e_, in.lambda, rate_);
+    // v = -C (lambda e + de/dt_hat) [6.64]; no estimate yet (I_0 = 0): the plain law.
+    out.v = rate_.size() == 0 ? reg.velocity(in.lambda, e_) : reg.velocity(in.lambda, e_, rate_);
   }
 
  private:
   Estimator estimator_;
-  CSource c_source_;
+  Combination c_source_;
   IntegralEstimator integral_;
   MotionEstimator motion_;
   int k_ = -1;
   int64_t previous_iteration_ = -2;
-  MatrixX L_, C_;
+  std::optional<Regulator<Eigen::Dynamic>> regulator_;
   VectorX e_, rate_;
 };
 

@@ -28,10 +28,8 @@
 
 namespace servosim {
 
-// v = -C (lambda e + de/dt_hat) [6.64]. C: 6 x k, e and de_dt_hat: k (an
-// empty de_dt_hat means zero, the plain law). Throws std::invalid_argument on
-// mismatched sizes, non-finite values or lambda < 0.
-Vector6 tracking_velocity(const MatrixX& C, const VectorX& e, double lambda, const VectorX& de_dt_hat = VectorX());
+// The law that uses them is the regulator's with its feed-forward term,
+// v = -C (lambda e + de/dt_hat) [6.64] (Regulator::velocity, control_law.hpp).
 
 // The integrator of [6.101], one per feature component.
 class IntegralEstimator {
