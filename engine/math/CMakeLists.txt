@@ -1,6 +1,7 @@
 add_library(servosim_math
   src/check.cpp
   src/linalg.cpp
+  src/plane.cpp
   src/se3.cpp
   src/theta_u.cpp
   src/twist_transform.cpp

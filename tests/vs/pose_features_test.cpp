@@ -3,9 +3,14 @@
 // Every interaction matrix is checked against central differences of s
 // recomputed from exact poses (compositions and inverses of cMo, c*Mo, bMo,
 // thetaU through engine/math's theta_u_from_rotation), never from the code
-// under test. Camera-twist matrices use test::numerical_interaction (camera
-// moves: cMo <- exp(-h xi_k) cMo). The scene-camera forms [6.56]-[6.57] are
-// checked with object perturbations written here (see object_numerical_interaction).
+// under test. Every L multiplies the observer's own twist relative to the
+// object (docs/notation.md): camera-frame matrices use
+// test::numerical_interaction (the camera moves: cMo <- exp(-h xi_k) cMo); the
+// scene-camera forms [6.56]-[6.57], whose twist is expressed at the object's
+// origin, are checked with the observer perturbations written here
+// (camera_twist_in_object_numerical_interaction,
+// base_twist_at_object_numerical_interaction), and their relation to the
+// object's twist (the sign of [6.9]) with the object perturbations.
 //
 // Tolerance of every finite-difference check: 1e-6 absolute with h = 1e-6
 // (central differences: truncation ~h^2, round-off ~1e-16/h; |s| and |L| are O(1)).
@@ -45,27 +50,44 @@ MatrixX numerical_jacobian(S&& s_of_pose, Move&& move, const Pose& M, double h =
   return L;
 }
 
-// Scene camera, object moving with the twist oV_o expressed in R_o at its
-// origin: oMo' = exp(h xi_k), so cMo <- cMo exp(h xi_k).
+// The camera moves relative to the object with the twist xi expressed in R_o
+// at its origin: oMc <- exp(h xi) oMc, i.e. cMo <- cMo exp(-h xi).
+template <typename S>
+MatrixX camera_twist_in_object_numerical_interaction(S&& s_of_pose, const Pose& cMo, double h = kH) {
+  return numerical_jacobian(
+      s_of_pose, [](const Pose& M, const Vector6& xi, double t) { return Pose(M * se3_exp(-t * xi)); }, cMo, h);
+}
+
+// The object moves relative to the camera with the twist oV_o expressed in R_o
+// at its origin: cMo <- cMo exp(h xi).
 template <typename S>
 MatrixX object_numerical_interaction(S&& s_of_pose, const Pose& cMo, double h = kH) {
   return numerical_jacobian(
       s_of_pose, [](const Pose& M, const Vector6& xi, double t) { return Pose(M * se3_exp(t * xi)); }, cMo, h);
 }
 
-// Object moving with the twist bV_o expressed with the axes of the base frame
-// at the origin of R_o: with a = (axes of b, origin of o), aMo <- exp(h xi_k) aMo,
-// i.e. bMo <- T(b_t_o) exp(h xi_k) T(-b_t_o) bMo.
+// With a = (axes of the base frame b, origin of o): the object moves relative
+// to b with the twist xi expressed in a, aMo <- exp(h xi) aMo, i.e.
+// bMo <- T(b_t_o) exp(h xi) T(-b_t_o) bMo; sign -1 moves the base (and its
+// scene camera) relative to the object with the twist xi instead.
 template <typename S>
-MatrixX base_object_numerical_interaction(S&& s_of_pose, const Pose& bMo, double h = kH) {
+MatrixX base_numerical_interaction(S&& s_of_pose, const Pose& bMo, double sign, double h = kH) {
   return numerical_jacobian(
       s_of_pose,
-      [](const Pose& M, const Vector6& xi, double t) {
+      [sign](const Pose& M, const Vector6& xi, double t) {
         Pose bMa = Pose::Identity();
         bMa.translation() = M.translation();
-        return Pose(bMa * se3_exp(t * xi) * inverse(bMa) * M);
+        return Pose(bMa * se3_exp(sign * t * xi) * inverse(bMa) * M);
       },
       bMo, h);
+}
+template <typename S>
+MatrixX base_twist_at_object_numerical_interaction(S&& s_of_pose, const Pose& bMo) {
+  return base_numerical_interaction(s_of_pose, bMo, -1.0);
+}
+template <typename S>
+MatrixX object_twist_in_base_axes_numerical_interaction(S&& s_of_pose, const Pose& bMo) {
+  return base_numerical_interaction(s_of_pose, bMo, +1.0);
 }
 
 // A pair (cMo, c*Mo): c*Mo a viewing pose, cMo = cMc* c*Mo with cMc* a
@@ -288,22 +310,38 @@ TEST(Point3d, CameraOriginInDesiredMatchesFiniteDifferences) {  // [6.54]
   }
 }
 
-TEST(Point3d, SceneCameraObjectOriginMatchesObjectPerturbation) {  // [6.55]-[6.56]
+// [6.55]-[6.56]: L multiplies the camera's own twist relative to the object,
+// expressed in R_o; the object's twist sees -L (the sign of [6.9]).
+TEST(Point3d, SceneCameraObjectOriginMatchesCameraTwistInObjectFrame) {
   auto rng = test::seeded_rng(10);
   for (int i = 0; i < kPoses; ++i) {
     const Pose cMo = random_pose_pair(rng).cMo;
     const auto s_of = [](const Pose& M) -> VectorX { return M.translation(); };
     const Feature<3> f = scene_camera_object_origin_feature(cMo);
-    EXPECT_TRUE(test::matrices_near(f.L, object_numerical_interaction(s_of, cMo, kH), kFdTol));
-    // [6.55]: L_cto cVo = [-cRo 0] is minus this matrix (the sign of [6.9]).
+    EXPECT_TRUE(test::matrices_near(f.s, cMo.translation(), 0.0));
+    EXPECT_TRUE(test::matrices_near(f.L, camera_twist_in_object_numerical_interaction(s_of, cMo, kH), kFdTol));
+    // [6.55]: the camera-frame [6.51] moved to R_o by [6.6]; [6.56]: [-cRo 0].
     const InteractionMatrix<3> printed = point_3d_interaction(cMo.translation()) * twist_transform(cMo);
-    EXPECT_TRUE(test::matrices_near(printed, -f.L, 1e-12));
+    EXPECT_TRUE(test::matrices_near(f.L, printed, 1e-12));
+    EXPECT_TRUE(test::matrices_near(f.L.leftCols<3>(), -cMo.linear(), 0.0));
+    // The same motion as the camera-frame twist v, oV_c = oVc v: L oVc is the
+    // camera-frame matrix, judged by the shared helper too.
+    const MatrixX L_camera = f.L * twist_transform_inverse(cMo);
+    EXPECT_TRUE(test::matrices_near(L_camera, test::numerical_interaction(s_of, cMo, kH), kFdTol));
+    EXPECT_TRUE(test::matrices_near(L_camera, object_origin_feature(cMo).L, 1e-12));
+    // The object's own twist: -L.
+    EXPECT_TRUE(test::matrices_near(-f.L, object_numerical_interaction(s_of, cMo, kH), kFdTol));
   }
 }
 
-TEST(Point3d, BaseObjectOriginMatchesObjectPerturbation) {  // [6.57]
+// [6.57]: L multiplies the twist of the base frame (and the scene camera fixed
+// in it) relative to the object, with the axes of R_0 at the origin of R_o;
+// the printed [I 0] is the object's twist, -L.
+TEST(Point3d, BaseObjectOriginMatchesBaseTwistAtTheObjectOrigin) {
   auto rng = test::seeded_rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix<double, 3, 6> printed_6_57 = Eigen::Matrix<double, 3, 6>::Zero();
+  printed_6_57.leftCols<3>().setIdentity();
   for (int i = 0; i < kPoses; ++i) {
     Pose bMo = Pose::Identity();
     bMo.linear() = test::random_rotation(rng);
@@ -311,7 +349,9 @@ TEST(Point3d, BaseObjectOriginMatchesObjectPerturbation) {  // [6.57]
     const auto s_of = [](const Pose& M) -> VectorX { return M.translation(); };
     const Feature<3> f = base_object_origin_feature(bMo);
     EXPECT_TRUE(test::matrices_near(f.s, bMo.translation(), 0.0));
-    EXPECT_TRUE(test::matrices_near(f.L, base_object_numerical_interaction(s_of, bMo, kH), kFdTol));
+    EXPECT_TRUE(test::matrices_near(f.L, base_twist_at_object_numerical_interaction(s_of, bMo), kFdTol));
+    EXPECT_TRUE(test::matrices_near(-f.L, printed_6_57, 0.0));
+    EXPECT_TRUE(test::matrices_near(printed_6_57, object_twist_in_base_axes_numerical_interaction(s_of, bMo), kFdTol));
   }
 }
 

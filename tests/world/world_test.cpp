@@ -495,9 +495,10 @@ TEST(WorldFrames, SetCameraPoseMovesOnlyThatCamera) {
 
 // ---- scripted motion ---------------------------------------------------------------
 
-// The documented convention (world.cpp, step): a constant twist (v, w) in the
-// world frame moves the body origin by v t and turns the body axes about that
-// origin by exp(w t) in world axes: wMb(t) = [exp([w] t) R0, t0 + v t].
+// The documented convention (docs/notation.md, "Scripted body motion"): a
+// constant (linear v, angular w), both in world axes, moves the body origin by
+// v t and turns the body axes about that origin by exp(w t) in world axes:
+// wMb(t) = [exp([w] t) R0, t0 + v t].
 Pose closed_form_motion(const Pose& wMb0, const Vector3& v, const Vector3& w, double t) {
   const Matrix3 R = w.norm() == 0.0 ? Matrix3::Identity()
                                     : Eigen::AngleAxisd(w.norm() * t, w.normalized()).toRotationMatrix();
@@ -537,6 +538,39 @@ TEST(WorldMotion, ConstantTwistIsIntegratedExactly) {
       EXPECT_TRUE(poses_near(world.wMf(world.frame_index("world")), Pose::Identity(), 0.0));
     }
   }
+}
+
+// Pins the scripted-motion frame with numbers worked by hand, on a body whose
+// initial axes are turned and whose origin is off the world's: linear is the
+// velocity of the body's origin in world axes, angular the rotation in world
+// axes about the body's own origin. Neither a twist in the body frame
+// (wMb0 exp(t xi)) nor a screw about the world origin (exp(t xi) wMb0).
+TEST(WorldMotion, ScriptedVelocityIsInWorldAxesAboutTheBodyOrigin) {
+  Pose wMb0 = Pose::Identity();
+  wMb0.linear() << 0, 0, 1,  // Rz(pi/2) Rx(pi/2): x_b = y_w, y_b = z_w, z_b = x_w
+      1, 0, 0,               //
+      0, 1, 0;
+  wMb0.translation() = Vector3(1.0, 2.0, 0.5);
+  Body mover = make_body("mover", box_shape(Vector3(0.2, 0.2, 0.2)), wMb0);
+  mover.linear_velocity = Vector3(0.3, -0.1, 0.2);   // m/s, world axes
+  mover.angular_velocity = Vector3(0.0, 0.0, kPi / 4);  // rad/s, about the world's z through the body origin
+  World world(scene_with({mover}));
+  const int m = world.frame_index("mover");
+  for (int i = 0; i < 200; ++i) world.step(0.01);  // t = 2 s: a quarter turn
+
+  // Origin: (1, 2, 0.5) + 2 (0.3, -0.1, 0.2), whatever the body's axes.
+  // Axes: Rz(pi/2) wRb0 = Rz(pi) Rx(pi/2): x_b = -x_w, y_b = z_w, z_b = y_w.
+  Pose expected = Pose::Identity();
+  expected.linear() << -1, 0, 0,  //
+      0, 0, 1,                    //
+      0, 1, 0;
+  expected.translation() = Vector3(1.6, 1.8, 0.9);
+  EXPECT_TRUE(poses_near(world.wMf(m), expected, 1e-12));
+
+  Vector6 xi;
+  xi << mover.linear_velocity, mover.angular_velocity;
+  EXPECT_FALSE(poses_near(world.wMf(m), wMb0 * se3_exp(2.0 * xi), 0.1)) << "read as a body-frame twist";
+  EXPECT_FALSE(poses_near(world.wMf(m), se3_exp(2.0 * xi) * wMb0, 0.1)) << "read as a world-origin twist";
 }
 
 // The world's rays see a scripted body where it has moved to.

@@ -11,6 +11,8 @@ InverseDepthPlane InverseDepthPlane::from_plane(const Vector3& n, double d) {
   return {n.x() / d, n.y() / d, n.z() / d};
 }
 
+InverseDepthPlane InverseDepthPlane::from_plane(const Plane& plane) { return from_plane(plane.n, plane.d); }
+
 InverseDepthPlane InverseDepthPlane::fronto_parallel(double depth) {
   require(depth > 0.0 && std::isfinite(depth), "inverse_depth_plane", "depth must be finite and > 0", depth);
   return {0.0, 0.0, 1.0 / depth};

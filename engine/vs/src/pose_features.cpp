@@ -149,8 +149,8 @@ Feature<3> scene_camera_object_origin_feature(const Pose& cMo) {
   require_pose(cMo, "scene_camera_object_origin_feature", "cMo");
   Feature<3> f;
   f.s = cMo.translation();
-  // -[6.56]: the minus of [6.9] folded in, so that s_dot = L oV_o (object twist in R_o).
-  f.L.leftCols<3>() = cMo.linear();
+  // [6.56]: L_cto cVo for the camera's own twist expressed in R_o (no [6.9] minus here).
+  f.L.leftCols<3>() = -cMo.linear();
   f.L.rightCols<3>().setZero();
   return f;
 }
@@ -159,7 +159,8 @@ Feature<3> base_object_origin_feature(const Pose& bMo) {
   require_pose(bMo, "base_object_origin_feature", "bMo");
   Feature<3> f;
   f.s = bMo.translation();
-  f.L.leftCols<3>().setIdentity();  // [6.57]
+  // -[6.57]: for the twist of R_0 relative to the object (the printed sign is the object's twist).
+  f.L.leftCols<3>() = -Matrix3::Identity();
   f.L.rightCols<3>().setZero();
   return f;
 }

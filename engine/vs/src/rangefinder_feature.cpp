@@ -1,6 +1,7 @@
 #include "servosim/vs/rangefinder_feature.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "servosim/math/check.hpp"
@@ -11,17 +12,20 @@ namespace servosim {
 
 namespace {
 
-constexpr double kMinBeamCosine = 1e-9;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-// Z = sd / sn_z, checked; `who` and `prefix` name the caller and the sensor.
-double beam_distance(const Vector3& sn, double sd, const char* who, const std::string& prefix) {
-  require(std::abs(sn.z()) > kMinBeamCosine, who,
-          prefix + "beam parallel to the plane: |n . z_s| must be > 1e-9", sn.z());
-  const double Z = sd / sn.z();
-  require(std::isfinite(Z) && Z > 0.0, who,
-          prefix + "plane must lie ahead of the sensor: distance Z along z_s must be finite and > 0", Z);
-  return Z;
+// Angle between z_s and the normal line of sn (unit), in [0, pi/2]; atan2 keeps
+// it accurate at both ends.
+double incidence_of(const Vector3& sn) { return std::atan2(std::hypot(sn.x(), sn.y()), std::abs(sn.z())); }
+
+std::string max_incidence_deg() {
+  std::ostringstream os;
+  os << kRangefinderMaxIncidence * kRadToDeg;
+  return os.str();
 }
+
+// The one test of the incidence limit.
+bool grazing(double incidence) { return incidence > kRangefinderMaxIncidence; }
 
 RowVector6 exact_row(const Vector3& sn, double Z) {
   const double inz = 1.0 / sn.z();
@@ -37,24 +41,74 @@ RowVector6 perpendicular_row() {
   return L;
 }
 
-}  // namespace
-
-RowVector6 rangefinder_interaction(const Vector3& sn, double Z, RangefinderModel model) {
-  require_unit(sn, "rangefinder_interaction", "plane normal sn");
-  require(std::isfinite(Z) && Z > 0.0, "rangefinder_interaction", "distance Z must be finite and > 0", Z);
-  require(std::abs(sn.z()) > kMinBeamCosine, "rangefinder_interaction",
-          "beam parallel to the plane: |n . z_s| must be > 1e-9", sn.z());
+RowVector6 row(const Vector3& sn, double Z, RangefinderModel model) {
   return model == RangefinderModel::kExact ? exact_row(sn, Z) : perpendicular_row();
 }
 
-Feature<1> rangefinder_feature(const Vector3& sn, double sd, RangefinderModel model) {
-  require_unit(sn, "rangefinder_feature", "plane normal sn");
-  require_finite(sd, "rangefinder_feature", "plane offset sd");
-  const double Z = beam_distance(sn, sd, "rangefinder_feature", "");
-  Feature<1> f;
-  f.s(0) = Z;
-  f.L = model == RangefinderModel::kExact ? exact_row(sn, Z) : perpendicular_row();
-  return f;
+RangefinderReading no_echo(RangefinderEcho why, double incidence) {
+  RangefinderReading r;
+  r.echo = why;
+  r.incidence = incidence;
+  return r;
+}
+
+// A beam within the incidence limit, the plane at Z along z_s: an echo when
+// it lies ahead.
+RangefinderReading within_limit(const Vector3& sn, double incidence, double Z, RangefinderModel model) {
+  if (!(Z > 0.0)) return no_echo(RangefinderEcho::kBehind, incidence);
+  RangefinderReading r;
+  r.echo = RangefinderEcho::kEcho;
+  r.incidence = incidence;
+  r.feature.s(0) = Z;
+  r.feature.L = row(sn, Z, model);
+  return r;
+}
+
+// The reading on a checked plane (sensor frame); grazing wins over behind.
+RangefinderReading reading_on(const Plane& s_plane, RangefinderModel model) {
+  const double incidence = incidence_of(s_plane.n);
+  if (grazing(incidence)) return no_echo(RangefinderEcho::kGrazing, incidence);
+  return within_limit(s_plane.n, incidence, s_plane.d / s_plane.n.z(), model);  // |n_z| >= cos 80 deg
+}
+
+}  // namespace
+
+std::string describe(RangefinderEcho echo) {
+  switch (echo) {
+    case RangefinderEcho::kEcho:
+      return "echo";
+    case RangefinderEcho::kGrazing:
+      return "no echo: grazing incidence (more than " + max_incidence_deg() + " deg from the plane's normal)";
+    case RangefinderEcho::kBehind:
+      return "no echo: the plane is behind the sensor";
+  }
+  return "unknown rangefinder echo";
+}
+
+RowVector6 rangefinder_interaction(const Vector3& sn, double Z, RangefinderModel model) {
+  const char* who = "rangefinder_interaction";
+  require_unit(sn, who, "plane normal sn");
+  require(std::isfinite(Z) && Z > 0.0, who, "distance Z must be finite and > 0", Z);
+  const double incidence = incidence_of(sn);
+  require(!grazing(incidence), who,
+          "no echo past the maximum incidence of " + max_incidence_deg() +
+              " deg, so no measured Z (classify a hit with rangefinder_hit); incidence in deg",
+          incidence * kRadToDeg);
+  return row(sn, Z, model);
+}
+
+RangefinderReading rangefinder_hit(const Vector3& sn, double Z, RangefinderModel model) {
+  const char* who = "rangefinder_hit";
+  require_unit(sn, who, "surface normal sn");
+  require(std::isfinite(Z) && Z > 0.0, who, "hit distance Z must be finite and > 0", Z);
+  const double incidence = incidence_of(sn);
+  if (grazing(incidence)) return no_echo(RangefinderEcho::kGrazing, incidence);
+  return within_limit(sn, incidence, Z, model);
+}
+
+RangefinderReading rangefinder_feature(const Plane& s_plane, RangefinderModel model) {
+  require_plane(s_plane, "rangefinder_feature", "plane");
+  return reading_on(s_plane, model);
 }
 
 RowVector6 rangefinder_interaction_parallel(const Vector3& oX_i) {
@@ -64,29 +118,35 @@ RowVector6 rangefinder_interaction_parallel(const Vector3& oX_i) {
   return L;
 }
 
-FeatureX rangefinder_array_feature(const std::vector<Pose>& oMs, const Vector3& on, double od,
-                                   RangefinderModel model) {
+bool RangefinderArrayReading::all_echo() const { return first_without_echo() < 0; }
+
+int RangefinderArrayReading::first_without_echo() const {
+  for (std::size_t i = 0; i < sensors.size(); ++i)
+    if (!sensors[i].has_echo()) return static_cast<int>(i);
+  return -1;
+}
+
+RangefinderArrayReading rangefinder_array_feature(const std::vector<Pose>& oMs, const Plane& o_plane,
+                                                  RangefinderModel model) {
   const char* who = "rangefinder_array_feature";
   require(!oMs.empty(), who, "needs at least one sensor");
-  require_unit(on, who, "plane normal on");
-  require_finite(od, who, "plane offset od");
+  require_plane(o_plane, who, "plane");
   const Eigen::Index n = static_cast<Eigen::Index>(oMs.size());
-  FeatureX f;
-  f.s.resize(n);
-  f.L.resize(n, 6);
+  RangefinderArrayReading out;
+  out.sensors.reserve(oMs.size());
+  out.feature.s = VectorX::Zero(n);
+  out.feature.L = InteractionMatrixX::Zero(n, 6);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Pose& oMsi = oMs[static_cast<std::size_t>(i)];
-    const std::string prefix = "sensor " + std::to_string(i) + ": ";
-    require_finite(oMsi.matrix(), who, prefix + "pose oMs");
-    // Plane in the sensor frame: on . (oRs X + ots) = od.
-    const Vector3 sn = oMsi.linear().transpose() * on;
-    const double sd = od - on.dot(oMsi.translation());
-    const double Z = beam_distance(sn, sd, who, prefix);
-    const RowVector6 L_s = model == RangefinderModel::kExact ? exact_row(sn, Z) : perpendicular_row();
-    f.s(i) = Z;
-    f.L.row(i) = change_frame(L_s, inverse(oMsi));  // [6.104]: L_o = L_s sVo
+    require_finite(oMsi.matrix(), who, "sensor " + std::to_string(i) + ": pose oMs");
+    const Pose sMo = inverse(oMsi);
+    out.sensors.push_back(reading_on(transform_plane(sMo, o_plane), model));
+    const RangefinderReading& r = out.sensors.back();
+    if (!r.has_echo()) continue;
+    out.feature.s(i) = r.feature.s(0);
+    out.feature.L.row(i) = change_frame(r.feature.L, sMo);  // [6.104]: L_o = L_s sVo
   }
-  return f;
+  return out;
 }
 
 }  // namespace servosim

@@ -286,7 +286,8 @@ void World::step(double dt) {
   for (int i = 0; i < frame_count(); ++i) {
     Frame& f = frames_[i];
     if (f.camera || (f.linear_velocity.isZero(0.0) && f.angular_velocity.isZero(0.0))) continue;
-    // Constant twist: the origin translates, the axes rotate about it (world axes).
+    // docs/notation.md, "Scripted body motion": the origin translates, the axes
+    // rotate about it, both velocities in world axes.
     f.wMf.translation() += dt * f.linear_velocity;
     f.wMf.linear() = rotation_from_theta_u(dt * f.angular_velocity) * f.wMf.linear();
     sync_to_bullet(i);

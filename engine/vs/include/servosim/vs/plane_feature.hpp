@@ -1,34 +1,37 @@
-// The 3-D plane feature s = (u, D) (chapter section 6.2.5.4, [6.58]).
+// The 3-D plane feature s = (n, d) (chapter section 6.2.5.4, [6.58]).
 //
-// A plane of the scene, expressed in the camera frame by its unit normal u and
-// its signed distance D with the convention
+// A plane of the scene in the camera frame, with the project's one plane
+// convention (servosim/math/plane.hpp, docs/notation.md "Planes"):
 //
-//   u . X + D = 0   for every point X of the plane,   i.e.  D = -u . X,
+//   n . X = d   for every point X of the plane,   n a unit normal,
 //
-// so D > 0 when u points from the plane towards the optical centre, and |D| is
-// the distance from the origin to the plane. This is the convention under which
-// the printed [6.58] is exact (checked by finite differences in
-// tests/vs/plane_feature_test.cpp); with u . X = D the last row changes sign.
-// InverseDepthPlane::from_plane(u, -D) gives the plane's 1/Z = Ax + By + C.
+// d the signed distance from the optical centre to the plane along n.
+//
+// The printed [6.58] is written for s = (u, D) with u . X + D = 0: u = n,
+// D = -d. Its [u]x rows hold unchanged; its last row, D_dot = u . v, changes
+// sign here: d_dot = -n . v (checked by finite differences in
+// tests/vs/plane_feature_test.cpp).
 #pragma once
 
+#include "servosim/math/plane.hpp"
 #include "servosim/math/types.hpp"
 #include "servosim/vs/feature.hpp"
 
 namespace servosim {
 
-// Interaction matrix of (u, D), 4 x 6 [6.58]:
+// Interaction matrix of s = (n, d), 4 x 6, for the camera twist (v, omega)
+// ([6.58] with the sign of its last row for n . X = d, see above):
 //
-//   L_(u,D) = [ 0_3   [u]x ]     u_dot = [u]x omega = u x omega
-//             [ u^T   0    ]     D_dot = u . v
+//   L_(n,d) = [ 0_3    [n]x ]     n_dot = [n]x omega = n x omega
+//             [ -n^T   0    ]     d_dot = -n . v
 //
-// for the convention u . X + D = 0 (see above). Allocation-free. Throws
-// std::invalid_argument unless u is a finite unit vector (|u| = 1 within 1e-9).
-InteractionMatrix<4> plane_interaction(const Vector3& u);
+// It depends on n only; it takes the Plane so that the convention comes with
+// it. Allocation-free. Throws std::invalid_argument unless the plane's n is a
+// finite unit vector (|n| = 1 within 1e-9) and d is finite.
+InteractionMatrix<4> plane_interaction(const Plane& plane);
 
-// The feature s = (u, D) of the plane u . X + D = 0 (camera frame) and its
-// interaction matrix [6.58]. Throws unless u is a finite unit vector and D is
-// finite.
-Feature<4> plane_feature(const Vector3& u, double D);
+// The feature s = (n, d) of the plane n . X = d (camera frame) and its
+// interaction matrix (see plane_interaction). Same checks.
+Feature<4> plane_feature(const Plane& plane);
 
 }  // namespace servosim

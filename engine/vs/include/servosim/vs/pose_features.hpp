@@ -2,11 +2,15 @@
 // coordinates of a 3-D point and the translations between frames
 // [6.51]-[6.57], and the two k = 6 sets of section 6.3.2.1.2 [6.70]-[6.71].
 //
-// Unless a comment says otherwise, L multiplies the camera twist
-// v = (v, omega) relative to the scene, expressed in the camera frame R_c
-// (feature.hpp): the camera moves by wMc <- wMc exp(dt v). Frames: c the
-// current camera, c* (written cd) the desired camera, o the object, b the
-// robot base frame R_0 of the chapter.
+// Every L here multiplies the twist of the observer (the camera, or the frame
+// the measurement is expressed in) relative to the observed object, never the
+// object's twist (docs/notation.md, "Whose twist an interaction matrix
+// multiplies"). Unless a comment says otherwise that twist v = (v, omega) is
+// expressed in the camera frame R_c (feature.hpp): the camera moves by
+// wMc <- wMc exp(dt v). The minus sign of [6.9] (a scene camera observing a
+// moving end effector) belongs to the host's task Jacobian, not to these
+// matrices. Frames: c the current camera, c* (written cd) the desired camera,
+// o the object, b the robot base frame R_0 of the chapter.
 //
 // Sign of [6.46]: for thetaU of c*Rc, under the motion above c*Rc <- c*Rc exp(dt [omega]x),
 // so d(thetaU)/dt = J_r^-1(thetaU) omega with the right Jacobian of SO(3):
@@ -72,20 +76,26 @@ Feature<3> camera_origin_in_object_feature(const Pose& cMo);
 //   L = [ c*Rc  0_3 ]   [6.54]
 Feature<3> camera_origin_in_desired_feature(const Pose& cdMc);
 
-// Scene camera (fixed) observing a moving object: s = c_t_o, and L multiplies
-// the OBJECT twist oV_o = (v_o, omega_o) relative to the camera, expressed in
-// R_o at its origin (the object moves by cMo <- cMo exp(dt oV_o)):
-//   s_dot = L oV_o,  L = [ cRo  0_3 ].
-// The printed [6.55]-[6.56] give L_cto cVo = [-cRo 0_3], the camera-twist
-// matrix [6.51] moved to R_o; it enters s_dot with the minus sign of [6.9]
-// (s_dot = -L_cto cVo oV_o). Here that sign is folded in, so s_dot = L oV_o
-// directly, as in [6.57]; L == -[6.56].
+// Scene camera observing the object (e.g. the end effector) [6.55]-[6.56]:
+// s = c_t_o, and L multiplies the camera's own twist relative to the object
+// expressed in R_o at its origin, oV_c = oVc v (v the camera twist of [6.51]):
+//   s_dot = L oV_c,  L = L_cto cVo = [ -cRo  0_3 ]   [6.56]
+// (the camera-frame [6.51] moved to R_o by [6.6], [6.55]). Expressing the twist
+// at the object's origin decouples translation from rotation. When the object
+// moves and the camera is fixed, oV_c = -oV_o: that is the minus sign of
+// [6.9], which the host's task Jacobian carries.
 Feature<3> scene_camera_object_origin_feature(const Pose& cMo);
 
-// s = b_t_o, the object origin in the robot base frame R_0 (written b) [6.57]:
-//   s_dot = L bV_o,  L = [ I_3  0_3 ],
-// where bV_o = (bv_o, bomega_o) is the object twist expressed with the axes of
-// R_0 at the origin of R_o (bMo <- T(b_t_o) exp(dt bV_o) T(-b_t_o) bMo).
+// s = b_t_o, the object origin in the robot base frame R_0 (written b), as a
+// scene camera fixed in R_0 measures it [6.57]:
+//   s_dot = L bV_b,  L = [ -I_3  0_3 ] = -[6.57],
+// where bV_b is the twist of R_0 (with its camera) relative to the object,
+// expressed with the axes of R_0 at the origin of R_o: the observer's twist, as
+// everywhere in engine/vs. The printed [6.57], [I_3 0_3], multiplies the
+// object's own twist bV_o = -bV_b relative to R_0 (same axes, same point); the
+// sign between the two is that of [6.9], and belongs to the host's task
+// Jacobian. (With v_b = -v_o, the regulator v = -lambda L+ (s - s*) gives the
+// object's velocity bv_o = -lambda (b_t_o - b_t_o*) of [6.72].)
 Feature<3> base_object_origin_feature(const Pose& bMo);
 
 // ---------------------------------------------------- k = 6 sets [6.70]-[6.71] --

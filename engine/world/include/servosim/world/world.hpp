@@ -43,7 +43,9 @@ class World {
   void set_camera_pose(int frame, const Pose& wMc);
 
   // Advances the world by dt: scripted bodies move by the exact integral of
-  // their constant twist.
+  // their constant velocity, in world axes about the body's own origin
+  // (docs/notation.md, "Scripted body motion"): w_t_b += linear dt,
+  // wRb <- exp([angular]x dt) wRb.
   void step(double dt);
   double time() const { return time_; }
 
