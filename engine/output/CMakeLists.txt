@@ -8,6 +8,7 @@ add_library(servosim_output
   src/log_columns.cpp
   src/summary.cpp
   src/plots.cpp
+  src/plot_process.cpp
   src/plplot_stream.cpp
 )
 add_library(servosim::output ALIAS servosim_output)

@@ -4,7 +4,10 @@ servosim_add_test(output_test
   log_columns_test.cpp
   summary_test.cpp
   plots_test.cpp
+  plot_process_test.cpp
   LIBS servosim_output)
+# plot_process_test reaches the internal test hooks of engine/output/src.
+target_include_directories(output_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/output/src)
 target_compile_definitions(output_test PRIVATE
   SERVOSIM_OUTPUT_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   SERVOSIM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 #include <Eigen/SVD>
@@ -103,16 +106,31 @@ RunLog ibvs_run(const Vector3& start_theta_u_deg, const Vector3& start_t, int it
   return log;
 }
 
+ImageView four_points(const std::string& camera, const ImageArea& area) {
+  ImageView view;
+  view.camera = camera;
+  for (int i = 1; i <= 4; ++i)
+    view.points.push_back(
+        image_point_from_features(std::to_string(i), "x" + std::to_string(i), "y" + std::to_string(i)));
+  view.area = area;
+  return view;
+}
+
 PlotSpec ibvs_spec(const Pose& wMcd) {
   PlotSpec spec;
   spec.title = "four points, C = L^+";
-  for (int i = 1; i <= 4; ++i)
-    spec.image_points.push_back(
-        image_point_from_features(std::to_string(i), "x" + std::to_string(i), "y" + std::to_string(i)));
-  spec.image_area = ImageArea{-0.4, 0.4, -0.3, 0.3};
+  spec.image_views.push_back(four_points("cam", ImageArea{-0.4, 0.4, -0.3, 0.3}));
   spec.wMr = wMcd;
   spec.frame_name = "c*";
   return spec;
+}
+
+// The failures and warnings of a result, for a test's message.
+std::string issues(const PlotResult& r) {
+  std::string out;
+  for (const PlotIssue& f : r.failures) out += "\n  failure: " + f.message;
+  for (const PlotIssue& w : r.warnings) out += "\n  warning: " + w.message;
+  return out;
 }
 
 const Pose kWMcd = pose_from_translation_theta_u(Vector3(0, 0, 0.5), Vector3(3.14159265358979323846, 0, 0));
@@ -173,11 +191,14 @@ TEST(Plots, WritesEveryPlotAsAValidPng) {
   spec.height_px = 700;
   ::testing::internal::CaptureStdout();
   ::testing::internal::CaptureStderr();
-  const std::vector<std::string> written = write_plots(log, spec, dir.string());
+  const PlotResult result = write_plots(log, spec, dir.string());
   const std::string out = ::testing::internal::GetCapturedStdout();
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(out, "") << "PLplot printed to stdout";
   EXPECT_EQ(err, "") << "PLplot printed to stderr";
+  EXPECT_TRUE(result.complete()) << issues(result);
+  EXPECT_TRUE(result.warnings.empty()) << issues(result);
+  const std::vector<std::string>& written = result.written;
 
   ASSERT_EQ(written.size(), 5u);
   for (std::size_t i = 0; i < 5; ++i) {
@@ -208,9 +229,9 @@ TEST(Plots, SameDataSameBytesOtherDataOtherBytes) {
   const RunLog a = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15));
   const RunLog b = ibvs_run(Vector3(-10, 25, -60), Vector3(-0.08, 0.02, 0.1));
   const fs::path da = test_dir("a"), da2 = test_dir("a2"), db = test_dir("b");
-  write_plots(a, ibvs_spec(kWMcd), da.string());
-  write_plots(a, ibvs_spec(kWMcd), da2.string());
-  write_plots(b, ibvs_spec(kWMcd), db.string());
+  ASSERT_TRUE(write_plots(a, ibvs_spec(kWMcd), da.string()).complete());
+  ASSERT_TRUE(write_plots(a, ibvs_spec(kWMcd), da2.string()).complete());
+  ASSERT_TRUE(write_plots(b, ibvs_spec(kWMcd), db.string()).complete());
   for (const char* name : kAllPlots) {
     EXPECT_EQ(read_file(da / name), read_file(da2 / name)) << name;
     EXPECT_NE(read_file(da / name), read_file(db / name)) << name;
@@ -220,14 +241,33 @@ TEST(Plots, SameDataSameBytesOtherDataOtherBytes) {
 TEST(Plots, PlotsFromSeveralThreadsDoNotInterfere) {
   const RunLog a = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 120);
   const fs::path ref = test_dir("ref");
-  write_plots(a, ibvs_spec(kWMcd), ref.string());
+  ASSERT_TRUE(write_plots(a, ibvs_spec(kWMcd), ref.string()).complete());
   std::vector<std::thread> threads;
-  std::vector<fs::path> dirs;
-  for (int t = 0; t < 3; ++t) dirs.push_back(test_dir("thread" + std::to_string(t)));
-  for (int t = 0; t < 3; ++t) threads.emplace_back([&, t] { write_plots(a, ibvs_spec(kWMcd), dirs[t].string()); });
+  std::vector<std::string> dirs;
+  std::vector<PlotResult> results(4);
+  for (int t = 0; t < 4; ++t) dirs.push_back(test_dir("thread" + std::to_string(t)).string());
+  const PlotSpec spec = ibvs_spec(kWMcd);
+  // Threads 0..2 write their own folders; thread 3 writes thread 0's too: the
+  // files there are one thread's or the other's, whole.
+  // The threads allocate nothing outside write_plots() while another may be
+  // forking (they start and end together): write_plots() makes that safe under
+  // AddressSanitizer only for its own threads (plot_process.cpp).
+  std::atomic<int> ready{0}, done{0};
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      ++ready;
+      while (ready.load() < 4) std::this_thread::yield();
+      results[t] = write_plots(a, spec, dirs[t == 3 ? 0 : t]);
+      ++done;
+      while (done.load() < 4) std::this_thread::yield();
+    });
   for (auto& th : threads) th.join();
-  for (const fs::path& d : dirs)
+  for (const PlotResult& r : results) EXPECT_TRUE(r.complete()) << issues(r);
+  for (int t = 0; t < 3; ++t) {
+    const fs::path d(dirs[t]);
     for (const char* name : kAllPlots) EXPECT_EQ(read_file(d / name), read_file(ref / name)) << d / name;
+    for (const auto& entry : fs::directory_iterator(d)) EXPECT_EQ(entry.path().extension(), ".png") << entry.path();
+  }
 }
 
 TEST(Plots, SelectedPlotsOnlyAndPixelImages) {
@@ -244,14 +284,19 @@ TEST(Plots, SelectedPlotsOnlyAndPixelImages) {
   p.y_column = "v";
   p.x_desired = 320;
   p.y_desired = 240;
-  spec.image_points = {p};
-  spec.image_pixels = true;
-  spec.image_area = ImageArea{0, 640, 0, 480};
+  ImageView view;
+  view.camera = "left";
+  view.points = {p};
+  view.units = ImageUnits::pixels;
+  view.area = ImageArea{0, 640, 0, 480};
+  spec.image_views = {view};
   spec.width_px = 640;
   spec.height_px = 480;
   const fs::path dir = test_dir("pixels");
-  const auto written = write_plots(log, spec, dir.string());
-  ASSERT_EQ(written.size(), 1u);
+  const PlotResult result = write_plots(log, spec, dir.string());
+  const std::vector<std::string>& written = result.written;
+  ASSERT_EQ(written.size(), 1u) << issues(result);
+  EXPECT_EQ(written[0], (dir / plot_files::image_trajectories).string());
   const PngInfo info = png_info(read_file(written[0]));
   EXPECT_TRUE(info.signature);
   EXPECT_EQ(info.width, 640u);
@@ -270,12 +315,16 @@ TEST(Plots, NaNsAndZerosDoNotBreakPlots) {
   }
   const fs::path dir = test_dir("holes");
   ::testing::internal::CaptureStderr();
-  EXPECT_EQ(write_plots(holes, ibvs_spec(kWMcd), dir.string()).size(), 5u);
+  const PlotResult r = write_plots(holes, ibvs_spec(kWMcd), dir.string());
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(r.written.size(), 5u) << issues(r);
+  EXPECT_TRUE(r.warnings.empty()) << issues(r);
   // A single row and a constant error still plot.
   RunLog one(log.columns());
   one.append(log.row(0));
-  EXPECT_EQ(write_plots(one, ibvs_spec(kWMcd), test_dir("one").string()).size(), 5u);
+  const PlotResult r1 = write_plots(one, ibvs_spec(kWMcd), test_dir("one").string());
+  EXPECT_EQ(r1.written.size(), 5u) << issues(r1);
+  EXPECT_TRUE(r1.warnings.empty()) << issues(r1);
 }
 
 TEST(Plots, RejectsMissingColumnsBeforeDrawing) {
@@ -284,29 +333,157 @@ TEST(Plots, RejectsMissingColumnsBeforeDrawing) {
   spec.camera_position_columns[2] = "cam_q";
   const fs::path dir = test_dir("missing");
   try {
-    write_plots(log, spec, dir.string());
+    (void)write_plots(log, spec, dir.string());
     FAIL() << "no throw";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'cam_q'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("camera_trajectory"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / plot_files::velocity));  // nothing drawn
-  EXPECT_THROW(write_plots(RunLog(log.columns()), ibvs_spec(kWMcd), dir.string()), std::invalid_argument);
+  EXPECT_THROW((void)write_plots(RunLog(log.columns()), ibvs_spec(kWMcd), dir.string()), std::invalid_argument);
   PlotSpec no_features;
-  no_features.image_points = {};
   RunLog bare;
   bare.add_column("iteration");
   bare.append_row()[0] = 0;
   no_features.velocity = no_features.error = no_features.camera_trajectory = false;
-  EXPECT_THROW(write_plots(bare, no_features, dir.string()), std::invalid_argument);  // no s_* column
+  EXPECT_THROW((void)write_plots(bare, no_features, dir.string()), std::invalid_argument);  // no s_* column
+
+  PlotSpec bad = ibvs_spec(kWMcd);
+  bad.image_views.push_back(ImageView{"right", {}, ImageUnits::normalized, std::nullopt});
+  EXPECT_THROW((void)write_plots(log, bad, dir.string()), std::invalid_argument);  // a view without points
+  bad = ibvs_spec(kWMcd);
+  bad.image_views[0].area = ImageArea{0.4, -0.4, -0.3, 0.3};
+  EXPECT_THROW((void)write_plots(log, bad, dir.string()), std::invalid_argument);  // min > max
+  bad = ibvs_spec(kWMcd);
+  bad.image_views[0].points[2].y_column = "s_y9";
+  try {
+    (void)write_plots(log, bad, dir.string());
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'s_y9'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("camera 'cam'"), std::string::npos) << e.what();
+  }
+  bad = ibvs_spec(kWMcd);
+  bad.width_px = 50;
+  EXPECT_THROW((void)write_plots(log, bad, dir.string()), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir));  // nothing drawn, not even the folder
 }
 
-TEST(Plots, UnwritableDirectoryThrows) {
+TEST(Plots, UnwritableDirectoryFailsEveryPlot) {
   const RunLog log = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 20);
   const fs::path file = test_dir("blocker");
   fs::create_directories(file.parent_path());
   std::ofstream(file.string()) << "x";  // a file where the directory should be
-  EXPECT_THROW(write_plots(log, ibvs_spec(kWMcd), file.string()), std::runtime_error);
+  const PlotResult r = write_plots(log, ibvs_spec(kWMcd), file.string());
+  EXPECT_TRUE(r.written.empty());
+  ASSERT_EQ(r.failures.size(), 5u);
+  EXPECT_NE(r.failures[1].message.find("velocity plot"), std::string::npos) << r.failures[1].message;
+  EXPECT_NE(r.failures[1].message.find("cannot create the folder"), std::string::npos) << r.failures[1].message;
+}
+
+TEST(Plots, OneImagePlotPerView) {
+  const RunLog log = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 150);
+  PlotSpec spec = ibvs_spec(kWMcd);
+  spec.velocity = spec.error = spec.camera_trajectory = spec.features = false;
+  // Two cameras of other fields of view (the same points, for the test).
+  spec.image_views = {four_points("front", ImageArea{-0.4, 0.4, -0.3, 0.3}),
+                      four_points("wide cam/2", ImageArea{-1.2, 1.2, -0.9, 0.9})};
+  const fs::path dir = test_dir("views");
+  const PlotResult r = write_plots(log, spec, dir.string());
+  ASSERT_TRUE(r.complete()) << issues(r);
+  const std::vector<std::string> expected = {(dir / "image_trajectories.png").string(),
+                                             (dir / "image_trajectories_wide_cam_2.png").string()};
+  EXPECT_EQ(r.written, expected);
+  EXPECT_EQ(image_trajectory_files(spec.image_views),
+            (std::vector<std::string>{"image_trajectories.png", "image_trajectories_wide_cam_2.png"}));
+  for (const std::string& path : expected) {
+    const PngInfo info = png_info(read_file(path));
+    EXPECT_TRUE(info.signature) << path;
+    EXPECT_EQ(info.width, 900u) << path;
+    EXPECT_EQ(info.height, 700u) << path;
+  }
+  // The borders differ, so the drawings do.
+  EXPECT_NE(read_file(expected[0]), read_file(expected[1]));
+#ifdef SERVOSIM_TEST_HAVE_OPENCV
+  for (const std::string& path : expected) EXPECT_GT(ink(path).colored, 500) << path;
+#endif
+}
+
+TEST(Plots, ImageTrajectoryFileNames) {
+  auto view = [](const std::string& camera) { return ImageView{camera, {}, ImageUnits::normalized, std::nullopt}; };
+  EXPECT_EQ(image_trajectory_files({}), std::vector<std::string>{});
+  EXPECT_EQ(image_trajectory_files({view("left")}), std::vector<std::string>{"image_trajectories.png"});
+  EXPECT_EQ(image_trajectory_files({view("left"), view("right"), view("../x y"), view(""), view("right"),
+                                    view("right_5"), view(std::string(100, 'c'))}),
+            (std::vector<std::string>{"image_trajectories.png", "image_trajectories_right.png",
+                                      "image_trajectories____x_y.png", "image_trajectories_4.png",
+                                      "image_trajectories_right_5.png", "image_trajectories_right_5_6.png",
+                                      "image_trajectories_" + std::string(64, 'c') + ".png"}));
+}
+
+// Degenerate data: a constant column, a column of NaN only, values at the end
+// of the double range, denormals. Each plot is drawn sensibly or warned about.
+TEST(Plots, DegenerateRangesAreDrawnOrWarned) {
+  const RunLog base = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 60);
+  const std::size_t vx = base.index("v_x"), vy = base.index("v_y"), cam_x = base.index("cam_x"),
+                    sx1 = base.index("s_x1"), err = base.index("error_norm");
+  struct Case {
+    const char* name;
+    std::function<void(double* row, std::size_t k)> edit;
+    std::vector<const char*> warned;  // files with a warning
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<Case> cases = {
+      {"constant", [&](double* row, std::size_t) { row[vx] = 0.25; row[cam_x] = 1.0; row[sx1] = -0.1; }, {}},
+      {"all_nan",
+       [&](double* row, std::size_t) {
+         for (std::size_t c = 2; c < base.num_columns(); ++c) row[c] = nan;
+       },
+       {plot_files::image_trajectories, plot_files::velocity, plot_files::error, plot_files::camera_trajectory,
+        plot_files::features}},
+      {"huge",
+       [&](double* row, std::size_t k) {
+         row[vy] = k % 2 ? 1e308 : -1e308;
+         row[sx1] = k % 2 ? 1e300 : -1e300;
+         row[err] = 1e300;
+       },
+       {plot_files::image_trajectories, plot_files::velocity, plot_files::error, plot_files::features}},
+      {"large", [&](double* row, std::size_t k) { row[vy] = 1e149 * (k % 3); row[sx1] = 1e140 * k; }, {}},
+      {"denormal",
+       [&](double* row, std::size_t k) {
+         for (std::size_t c = 2; c < base.num_columns(); ++c) row[c] = 5e-324 * double(k % 4);
+       },
+       {}},
+  };
+  for (const Case& c : cases) {
+    RunLog log(base.columns());
+    for (std::size_t r = 0; r < base.num_rows(); ++r) {
+      std::vector<double> row(base.row(r), base.row(r) + base.num_columns());
+      c.edit(row.data(), r);
+      log.append(row);
+    }
+    const fs::path dir = test_dir(std::string("degenerate_") + c.name);
+    ::testing::internal::CaptureStderr();
+    const PlotResult result = write_plots(log, ibvs_spec(kWMcd), dir.string());
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << c.name;
+    EXPECT_TRUE(result.complete()) << c.name << ": " << issues(result);
+    EXPECT_EQ(result.written.size(), 5u) << c.name;
+    std::vector<std::string> warned;
+    for (const PlotIssue& w : result.warnings) {
+      warned.push_back(fs::path(w.path).filename().string());
+      EXPECT_NE(w.message.find("plot"), std::string::npos) << w.message;
+    }
+    warned.erase(std::unique(warned.begin(), warned.end()), warned.end());
+    EXPECT_EQ(warned, std::vector<std::string>(c.warned.begin(), c.warned.end())) << c.name << issues(result);
+    for (const std::string& path : result.written) {
+      const std::string bytes = read_file(path);
+      EXPECT_TRUE(png_info(bytes).signature) << path;
+#ifdef SERVOSIM_TEST_HAVE_OPENCV
+      // Never blank: at least the axes and the title.
+      EXPECT_GT(ink(path).dark_fraction, 0.002) << path;
+#endif
+    }
+  }
 }
 
 }  // namespace

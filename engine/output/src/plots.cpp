@@ -3,16 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <stdexcept>
 #include <system_error>
 
 #include <plplot.h>
 
+#include "plot_process.hpp"
 #include "plplot_stream.hpp"
 
 namespace servosim::output {
 
 using detail::PlotStream;
+using Warnings = std::vector<std::string>;
 
 ImagePoint image_point_from_features(std::string label, const std::string& x_name, const std::string& y_name) {
   ImagePoint p;
@@ -24,10 +27,40 @@ ImagePoint image_point_from_features(std::string label, const std::string& x_nam
   return p;
 }
 
+std::vector<std::string> image_trajectory_files(const std::vector<ImageView>& views) {
+  std::vector<std::string> names;
+  std::set<std::string> taken;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    if (i == 0) {
+      names.emplace_back(plot_files::image_trajectories);
+      taken.insert(names.back());
+      continue;
+    }
+    std::string camera;
+    for (char c : views[i].camera) {
+      if (camera.size() == 64) break;
+      const bool ok =
+          (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+      camera += ok ? c : '_';
+    }
+    std::string name = "image_trajectories_" + camera;
+    if (camera.empty() || taken.count(name + ".png")) name += (camera.empty() ? "" : "_") + std::to_string(i + 1);
+    while (taken.count(name + ".png")) name += "_" + std::to_string(i + 1);
+    names.push_back(name + ".png");
+    taken.insert(names.back());
+  }
+  return names;
+}
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Larger magnitudes are left out of the plots (with a warning): PLplot's axes
+// and ticks overflow near the end of the double range, and no run's value
+// that large means anything on a plot.
+constexpr double kMaxPlotted = 1e150;
 
 // Markers (UTF-8, drawn by pango through the cairo driver).
 constexpr const char* kInitialMark = "●";
@@ -64,6 +97,31 @@ Range padded(Range r, double fraction = 0.05) {
     return Range{r.lo - half, r.hi + half};
   }
   return Range{r.lo - fraction * span, r.hi + fraction * span};
+}
+
+// A column to plot: values beyond kMaxPlotted become NaN, counted in `huge`.
+std::vector<double> plotted(const RunLog& log, const std::string& column, std::size_t& huge) {
+  std::vector<double> v = log.column(column);
+  for (double& x : v)
+    if (std::isfinite(x) && std::abs(x) > kMaxPlotted) {
+      x = kNaN;
+      ++huge;
+    }
+  return v;
+}
+
+void warn_huge(Warnings& warnings, std::size_t huge) {
+  if (huge > 0)
+    warnings.push_back(std::to_string(huge) + (huge == 1 ? " value" : " values") +
+                       " beyond +-1e150 left out (drawn as gaps)");
+}
+
+// "'a', 'b', 'c' and 2 more"
+std::string listed(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < 4; ++i) out += (i ? ", '" : "'") + names[i] + "'";
+  if (names.size() > 4) out += " and " + std::to_string(names.size() - 4) + " more";
+  return out;
 }
 
 // Text for PLplot: '#' starts an escape there.
@@ -257,21 +315,24 @@ const PLINT kOutsideRight = PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITIO
 
 // --------------------------------------------------------------- plots --
 
-void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const std::string& path) {
+void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const ImageView& view, const std::string& path,
+                             Warnings& warnings) {
   struct Track {
     std::vector<double> x, y, xd, yd;
     double x_star = kNaN, y_star = kNaN;
     bool desired_moves = false;
   };
   std::vector<Track> tracks;
+  std::vector<std::string> never_seen;
+  std::size_t huge = 0;
   Range xr, yr;
-  for (const ImagePoint& p : spec.image_points) {
+  for (const ImagePoint& p : view.points) {
     Track t;
-    t.x = log.column(p.x_column);
-    t.y = log.column(p.y_column);
+    t.x = plotted(log, p.x_column, huge);
+    t.y = plotted(log, p.y_column, huge);
     if (!p.x_desired_column.empty()) {
-      t.xd = log.column(p.x_desired_column);
-      t.yd = log.column(p.y_desired_column);
+      t.xd = plotted(log, p.x_desired_column, huge);
+      t.yd = plotted(log, p.y_desired_column, huge);
       t.x_star = t.xd.back();
       t.y_star = t.yd.back();
       Range dx, dy;
@@ -282,21 +343,28 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const std:
       xr.add(t.xd);
       yr.add(t.yd);
     } else {
-      t.x_star = p.x_desired;
-      t.y_star = p.y_desired;
+      t.x_star = std::abs(p.x_desired) <= kMaxPlotted ? p.x_desired : kNaN;
+      t.y_star = std::abs(p.y_desired) <= kMaxPlotted ? p.y_desired : kNaN;
       xr.add(t.x_star);
       yr.add(t.y_star);
     }
+    bool seen = false;
+    for (std::size_t k = 0; k < t.x.size() && !seen; ++k) seen = std::isfinite(t.x[k]) && std::isfinite(t.y[k]);
+    if (!seen) never_seen.push_back(p.label.empty() ? p.x_column : p.label);
     xr.add(t.x);
     yr.add(t.y);
     tracks.push_back(std::move(t));
   }
-  if (spec.image_area) {
-    xr.add(spec.image_area->x_min);
-    xr.add(spec.image_area->x_max);
-    yr.add(spec.image_area->y_min);
-    yr.add(spec.image_area->y_max);
+  if (view.area) {
+    xr.add(view.area->x_min);
+    xr.add(view.area->x_max);
+    yr.add(view.area->y_min);
+    yr.add(view.area->y_max);
   }
+  warn_huge(warnings, huge);
+  if (!never_seen.empty())
+    warnings.push_back("no finite position of point" + std::string(never_seen.size() > 1 ? "s " : " ") +
+                       listed(never_seen) + " to draw");
   // Equal scales on both axes, as in an image.
   Range xw = padded(xr, 0.06), yw = padded(yr, 0.06);
   const double half = 0.5 * std::max(xw.span(), yw.span());
@@ -320,11 +388,12 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const std:
   start_page();
   plvpas(kVpLeft, kVpRight, kVpBottom, kVpTop, yw.span() / xw.span());
   plwind(xw.lo, xw.hi, yw.hi, yw.lo);  // y grows downwards
-  const std::string unit = spec.image_pixels ? "(px)" : "(normalized)";
-  axes("bcnst", "bcnstv", (spec.image_pixels ? "u " : "x ") + unit, (spec.image_pixels ? "v " : "y ") + unit);
+  const bool pixels = view.units == ImageUnits::pixels;
+  const std::string unit = pixels ? "(px)" : "(normalized)";
+  axes("bcnst", "bcnstv", (pixels ? "u " : "x ") + unit, (pixels ? "v " : "y ") + unit);
 
-  if (spec.image_area) {
-    const ImageArea& a = *spec.image_area;
+  if (view.area) {
+    const ImageArea& a = *view.area;
     const PLFLT fx[5] = {a.x_min, a.x_max, a.x_max, a.x_min, a.x_min};
     const PLFLT fy[5] = {a.y_min, a.y_min, a.y_max, a.y_max, a.y_min};
     color(detail::kMuted);
@@ -346,7 +415,7 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const std:
     color(c);
     plwidth(2.5);
     draw_series(t.x, t.y);
-    const std::string& label = spec.image_points[i].label;
+    const std::string& label = view.points[i].label;
     const bool number = !label.empty() && label.find_first_not_of("0123456789") == std::string::npos;
     entries.push_back({label.empty() ? "point " + std::to_string(i + 1) : number ? "point " + label : plain(label), c});
   }
@@ -359,7 +428,7 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const std:
       if (std::isfinite(t.x[k]) && std::isfinite(t.y[k])) {
         color(c);
         mark(t.x[k], t.y[k], kInitialMark, 1.3);
-        const std::string& label = spec.image_points[i].label;
+        const std::string& label = view.points[i].label;
         if (!label.empty()) {
           color(detail::kForeground);
           // Offset the label by a fraction of the window, up and to the right.
@@ -375,24 +444,34 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const std:
   entries.push_back({"initial", detail::kMuted, false, 1, kInitialMark, 1.3});
   entries.push_back({"desired", detail::kForeground, false, 1, kDesiredMark, 1.2});
   legend(entries, kOutsideRight, 0.02, 0.0);
-  title(titled(spec, "image trajectories"));
+  {
+    // The title centred on the page, at the plot's top: with a camera's name it is long.
+    PLFLT x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    plgvpd(&x0, &x1, &y0, &y1);
+    plvpor(0.0, 1.0, y0, y1);
+  }
+  title(titled(spec, view.camera.empty() ? "image trajectories" : "image trajectories, camera " + plain(view.camera)));
   stream.commit();
 }
 
-void plot_velocity(const RunLog& log, const PlotSpec& spec, const std::string& path) {
-  const std::vector<double> x = log.column(spec.abscissa_column);
+void plot_velocity(const RunLog& log, const PlotSpec& spec, const std::string& path, Warnings& warnings) {
+  std::size_t huge = 0;
+  const std::vector<double> x = plotted(log, spec.abscissa_column, huge);
   const double v_scale = spec.chapter_units ? 100.0 : 1.0;
   const double w_scale = spec.chapter_units ? 180.0 / kPi : 1.0;
   std::vector<std::vector<double>> ys;
   Range xr, yr;
   xr.add(x);
   for (int k = 0; k < 6; ++k) {
-    std::vector<double> y = log.column(spec.twist_columns[k]);
+    std::vector<double> y = plotted(log, spec.twist_columns[k], huge);
     const double scale = k < 3 ? v_scale : w_scale;
     for (double& v : y) v *= scale;
     yr.add(y);
     ys.push_back(std::move(y));
   }
+  warn_huge(warnings, huge);
+  if (!yr.valid() || !xr.valid())
+    warnings.push_back("no finite value of the twist columns to draw: the plot has axes only");
   yr.add(0.0);
   const Range xw = padded(xr, 0.0), yw = padded(yr, 0.05);
 
@@ -424,16 +503,19 @@ void plot_velocity(const RunLog& log, const PlotSpec& spec, const std::string& p
   stream.commit();
 }
 
-void plot_error(const RunLog& log, const PlotSpec& spec, const std::string& path) {
-  const std::vector<double> x = log.column(spec.abscissa_column);
-  std::vector<double> y = log.column(spec.error_column);
+void plot_error(const RunLog& log, const PlotSpec& spec, const std::string& path, Warnings& warnings) {
+  std::size_t huge = 0;
+  const std::vector<double> x = plotted(log, spec.abscissa_column, huge);
+  std::vector<double> y = plotted(log, spec.error_column, huge);
   Range xr, yr;
   xr.add(x);
   for (double& v : y) {
     v = (std::isfinite(v) && v > 0.0) ? std::log10(v) : kNaN;
     yr.add(v);
   }
-  const bool any = yr.valid();
+  warn_huge(warnings, huge);
+  const bool any = yr.valid() && xr.valid();
+  if (!any) warnings.push_back("no positive finite value of '" + spec.error_column + "' to draw on a log scale");
   Range yw;
   if (any) {
     yw = Range{std::floor(yr.lo), std::ceil(yr.hi)};
@@ -476,10 +558,12 @@ void plot_error(const RunLog& log, const PlotSpec& spec, const std::string& path
   stream.commit();
 }
 
-void plot_camera_trajectory(const RunLog& log, const PlotSpec& spec, const std::string& path) {
-  const std::vector<double> wx = log.column(spec.camera_position_columns[0]);
-  const std::vector<double> wy = log.column(spec.camera_position_columns[1]);
-  const std::vector<double> wz = log.column(spec.camera_position_columns[2]);
+void plot_camera_trajectory(const RunLog& log, const PlotSpec& spec, const std::string& path, Warnings& warnings) {
+  std::size_t huge = 0;
+  const std::vector<double> wx = plotted(log, spec.camera_position_columns[0], huge);
+  const std::vector<double> wy = plotted(log, spec.camera_position_columns[1], huge);
+  const std::vector<double> wz = plotted(log, spec.camera_position_columns[2], huge);
+  warn_huge(warnings, huge);
   const Pose rMw = spec.wMr.inverse();
   const std::size_t n = wx.size();
   std::vector<double> x(n), y(n), z(n);
@@ -494,10 +578,16 @@ void plot_camera_trajectory(const RunLog& log, const PlotSpec& spec, const std::
     zr.add(z[i]);
   }
   // A cube: the same scale on the three axes, so the path keeps its shape.
-  double side = 0.0;
+  // A path too short to measure (or none) gets a 1 cm cube.
+  double side = 0.0, magnitude = 1.0;
   for (const Range* r : {&xr, &yr, &zr})
-    if (r->valid()) side = std::max(side, r->span());
-  side = side > 0.0 ? side * 1.1 : 1.0;
+    if (r->valid()) {
+      side = std::max(side, r->span());
+      magnitude = std::max({magnitude, std::abs(r->lo), std::abs(r->hi)});
+    }
+  side = side > 1e-12 * magnitude ? side * 1.1 : 1.0;
+  if (!(xr.valid() && yr.valid() && zr.valid()))
+    warnings.push_back("no finite camera position to draw: the plot has axes only");
   auto cube = [side](const Range& r) {
     const double c = r.valid() ? 0.5 * (r.lo + r.hi) : 0.0;
     return Range{c - 0.5 * side, c + 0.5 * side};
@@ -595,15 +685,24 @@ std::vector<std::string> feature_columns(const RunLog& log, const PlotSpec& spec
 }
 
 void plot_features(const RunLog& log, const PlotSpec& spec, const std::vector<std::string>& names,
-                   const std::string& path) {
-  const std::vector<double> x = log.column(spec.abscissa_column);
+                   const std::string& path, Warnings& warnings) {
+  std::size_t huge = 0;
+  const std::vector<double> x = plotted(log, spec.abscissa_column, huge);
   std::vector<std::vector<double>> ys;
+  std::vector<std::string> empty;
   Range xr, yr;
   xr.add(x);
   for (const std::string& name : names) {
-    ys.push_back(log.column(name));
-    yr.add(ys.back());
+    ys.push_back(plotted(log, name, huge));
+    Range r;
+    r.add(ys.back());
+    if (!r.valid()) empty.push_back(name);
+    yr.add(r);
   }
+  warn_huge(warnings, huge);
+  if (!empty.empty())
+    warnings.push_back("no finite value of " + listed(empty) + " to draw" +
+                       (empty.size() == names.size() ? ": the plot has axes only" : ""));
   const Range xw = padded(xr, 0.0), yw = padded(yr, 0.05);
 
   PlotStream stream(path, spec.width_px, spec.height_px);
@@ -632,31 +731,44 @@ void plot_features(const RunLog& log, const PlotSpec& spec, const std::vector<st
   stream.commit();
 }
 
+void check_view(const RunLog& log, const ImageView& view, std::size_t index) {
+  const std::string which = "image_trajectories: view " + std::to_string(index) + " (camera '" + view.camera + "')";
+  if (view.points.empty()) throw std::invalid_argument("write_plots: " + which + " has no image point");
+  for (const ImagePoint& p : view.points) {
+    require_column(log, p.x_column, which.c_str(), "image_views[].points[].x_column");
+    require_column(log, p.y_column, which.c_str(), "image_views[].points[].y_column");
+    if (p.x_desired_column.empty() != p.y_desired_column.empty())
+      throw std::invalid_argument("write_plots: " + which + ": point '" + p.label +
+                                  "' names one desired column of two");
+    if (!p.x_desired_column.empty()) {
+      require_column(log, p.x_desired_column, which.c_str(), "image_views[].points[].x_desired_column");
+      require_column(log, p.y_desired_column, which.c_str(), "image_views[].points[].y_desired_column");
+    }
+  }
+  if (view.area) {
+    const ImageArea& a = *view.area;
+    bool finite = true;
+    for (const double v : {a.x_min, a.x_max, a.y_min, a.y_max}) finite = finite && std::abs(v) <= kMaxPlotted;
+    if (!(finite && a.x_min < a.x_max && a.y_min < a.y_max))
+      throw std::invalid_argument("write_plots: " + which + ": the area must be finite with min < max on both axes");
+  }
+}
+
 }  // namespace
 
-std::vector<std::string> write_plots(const RunLog& log, const PlotSpec& spec, const std::string& dir) {
+PlotResult write_plots(const RunLog& log, const PlotSpec& spec, const std::string& dir) {
+  const std::unique_lock<std::mutex> turn = detail::serialize_for_sanitizer();
   if (log.empty()) throw std::invalid_argument("write_plots: the log has no rows");
+  if (spec.width_px < 100 || spec.height_px < 100 || spec.width_px > 10000 || spec.height_px > 10000)
+    throw std::invalid_argument("write_plots: plot size " + std::to_string(spec.width_px) + "x" +
+                                std::to_string(spec.height_px) + " px must be within 100..10000 on each side");
 
   // Check every column first: nothing is drawn for a bad spec.
-  const bool want_image = spec.image_trajectories && !spec.image_points.empty();
+  const bool want_image = spec.image_trajectories && !spec.image_views.empty();
   const bool timed = spec.velocity || spec.error || spec.features;
   if (timed) require_column(log, spec.abscissa_column, "time plots", "abscissa_column");
-  if (want_image) {
-    for (const ImagePoint& p : spec.image_points) {
-      require_column(log, p.x_column, "image_trajectories", "image_points[].x_column");
-      require_column(log, p.y_column, "image_trajectories", "image_points[].y_column");
-      if (p.x_desired_column.empty() != p.y_desired_column.empty())
-        throw std::invalid_argument("write_plots: image_trajectories: point '" + p.label +
-                                    "' names one desired column of two");
-      if (!p.x_desired_column.empty()) {
-        require_column(log, p.x_desired_column, "image_trajectories", "image_points[].x_desired_column");
-        require_column(log, p.y_desired_column, "image_trajectories", "image_points[].y_desired_column");
-      }
-    }
-    if (spec.image_area && !(spec.image_area->x_min < spec.image_area->x_max &&
-                             spec.image_area->y_min < spec.image_area->y_max))
-      throw std::invalid_argument("write_plots: image_trajectories: image_area must have min < max on both axes");
-  }
+  if (want_image)
+    for (std::size_t v = 0; v < spec.image_views.size(); ++v) check_view(log, spec.image_views[v], v);
   if (spec.velocity)
     for (const std::string& c : spec.twist_columns) require_column(log, c, "velocity", "twist_columns");
   if (spec.error) require_column(log, spec.error_column, "error", "error_column");
@@ -672,34 +784,54 @@ std::vector<std::string> write_plots(const RunLog& log, const PlotSpec& spec, co
     for (const std::string& c : features) require_column(log, c, "features", "feature_columns");
   }
 
+  // The jobs run in a child process, on its copy of log, spec and features.
+  const std::filesystem::path base(dir);
+  auto target = [&](const std::string& name) { return (base / name).string(); };
+  std::vector<detail::PlotJob> jobs;
+  if (want_image) {
+    const std::vector<std::string> files = image_trajectory_files(spec.image_views);
+    for (std::size_t v = 0; v < spec.image_views.size(); ++v) {
+      const ImageView& view = spec.image_views[v];
+      const std::string of_camera = view.camera.empty() ? std::string() : " of camera '" + view.camera + "'";
+      jobs.push_back({target(files[v]), "image trajectories plot" + of_camera,
+                      [&log, &spec, &view](const std::string& path, Warnings& w) {
+                        plot_image_trajectories(log, spec, view, path, w);
+                      }});
+    }
+  }
+  if (spec.velocity)
+    jobs.push_back({target(plot_files::velocity), "velocity plot",
+                    [&](const std::string& path, Warnings& w) { plot_velocity(log, spec, path, w); }});
+  if (spec.error)
+    jobs.push_back({target(plot_files::error), "error plot",
+                    [&](const std::string& path, Warnings& w) { plot_error(log, spec, path, w); }});
+  if (spec.camera_trajectory)
+    jobs.push_back({target(plot_files::camera_trajectory), "camera trajectory plot",
+                    [&](const std::string& path, Warnings& w) { plot_camera_trajectory(log, spec, path, w); }});
+  if (spec.features)
+    jobs.push_back({target(plot_files::features), "features plot",
+                    [&](const std::string& path, Warnings& w) { plot_features(log, spec, features, path, w); }});
+
+  PlotResult result;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("write_plots: cannot create directory '" + dir + "': " + ec.message());
-  const std::filesystem::path base(dir);
-  std::vector<std::string> written;
-  auto target = [&](const char* name) { return (base / name).string(); };
-
-  if (want_image) {
-    plot_image_trajectories(log, spec, target(plot_files::image_trajectories));
-    written.push_back(target(plot_files::image_trajectories));
+  if (ec) {
+    for (const detail::PlotJob& job : jobs)
+      result.failures.push_back({job.path, "write_plots: the " + job.what + " ('" + job.path +
+                                               "') was not written: cannot create the folder '" + dir +
+                                               "': " + ec.message()});
+    return result;
   }
-  if (spec.velocity) {
-    plot_velocity(log, spec, target(plot_files::velocity));
-    written.push_back(target(plot_files::velocity));
+  const std::vector<detail::PlotOutcome> outcomes = detail::run_plot_jobs(jobs);
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const detail::PlotOutcome& o = outcomes[i];
+    if (o.written)
+      result.written.push_back(jobs[i].path);
+    else
+      result.failures.push_back({jobs[i].path, o.error});
+    for (const std::string& w : o.warnings) result.warnings.push_back({jobs[i].path, w});
   }
-  if (spec.error) {
-    plot_error(log, spec, target(plot_files::error));
-    written.push_back(target(plot_files::error));
-  }
-  if (spec.camera_trajectory) {
-    plot_camera_trajectory(log, spec, target(plot_files::camera_trajectory));
-    written.push_back(target(plot_files::camera_trajectory));
-  }
-  if (spec.features) {
-    plot_features(log, spec, features, target(plot_files::features));
-    written.push_back(target(plot_files::features));
-  }
-  return written;
+  return result;
 }
 
 }  // namespace servosim::output

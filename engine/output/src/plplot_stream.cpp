@@ -1,32 +1,64 @@
 #include "plplot_stream.hpp"
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include <plplot.h>
+
+// Declared in PLplot's private header plplotP.h; exported by libplplot.
+extern "C" void plexit(PLCHAR_VECTOR errormsg);
+extern "C" void plwarn(PLCHAR_VECTOR errormsg);
 
 namespace servosim::output::detail {
 
 namespace {
 
-std::mutex& plplot_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-// PLplot's abort handler is global: while a PlotStream holds the mutex it
-// points at that stream's message buffer.
-std::string* g_abort_messages = nullptr;
+// PLplot's abort handler is global; a plotting child runs one PlotStream at
+// a time, and this holds that stream's messages.
+std::string g_abort_messages;
 
 void on_plabort(PLCHAR_VECTOR message) {
-  if (!g_abort_messages) return;
-  if (!g_abort_messages->empty()) *g_abort_messages += "; ";
-  *g_abort_messages += message ? message : "(no message)";
+  if (!g_abort_messages.empty()) g_abort_messages += "; ";
+  g_abort_messages += message ? message : "(no message)";
 }
 
-std::string g_messages;  // guarded by plplot_mutex()
+TestFault& fault() {
+  static TestFault f;
+  return f;
+}
+
+// The test hook, where a plot is being drawn.
+void act_on_test_fault(const std::string& path) {
+  const TestFault& f = fault();
+  if (f.kind == TestFault::Kind::none || f.kind == TestFault::Kind::fork_fails) return;
+  if (!f.file.empty() && std::filesystem::path(path).filename() != f.file) return;
+  switch (f.kind) {
+    case TestFault::Kind::plexit:
+      plexit("servosim test hook: forced plexit()\n\x1b[1;31mwhile\x1b[0m\tdrawing\x07");
+      break;
+    case TestFault::Kind::signal:
+      std::raise(f.signal);
+      break;
+    case TestFault::Kind::noise: {
+      std::string chunk = "*** PLPLOT WARNING ***\nnoise \x1b[31mred\x1b[0m\r\x01\x02 ü \xff\xfe\n";
+      for (std::size_t written = 0; written < 256 * 1024; written += chunk.size())
+        std::fwrite(chunk.data(), 1, chunk.size(), stderr);
+      std::printf("stdout noise\n");
+      plwarn("test hook warning");
+      break;
+    }
+    case TestFault::Kind::hang:
+      for (;;) pause();
+    default:
+      break;
+  }
+}
 
 // cmap0: background, foreground, grid, muted, then 10 series colors
 // (matplotlib's "tab10", distinct and readable on white).
@@ -40,18 +72,21 @@ static_assert(kCmap0Size == kSeries0 + kNumSeries);
 
 }  // namespace
 
+void set_test_fault(TestFault f) { fault() = std::move(f); }
+const TestFault& test_fault() { return fault(); }
+
+std::string temp_path(const std::string& path, pid_t pid) {
+  return path + "." + std::to_string(static_cast<long>(pid)) + ".partial";
+}
+
 PlotStream::PlotStream(const std::string& path, int width_px, int height_px)
-    : lock_(plplot_mutex()), path_(path), tmp_path_(path + ".partial") {
-  if (width_px < 100 || height_px < 100 || width_px > 10000 || height_px > 10000)
-    throw std::invalid_argument("write_plots: plot size " + std::to_string(width_px) + "x" +
-                                std::to_string(height_px) + " px must be within 100..10000 on each side");
+    : path_(path), tmp_path_(temp_path(path, getpid())) {
   // PLplot exits the process when it cannot open its file: open it here first.
   std::FILE* probe = std::fopen(tmp_path_.c_str(), "wb");
-  if (!probe) throw std::runtime_error("write_plots: cannot write '" + tmp_path_ + "': " + std::strerror(errno));
+  if (!probe) throw std::runtime_error("cannot write '" + tmp_path_ + "': " + std::strerror(errno));
   std::fclose(probe);
 
-  g_messages.clear();
-  g_abort_messages = &g_messages;
+  g_abort_messages.clear();
   plsabort(on_plabort);
 
   plgstrm(&previous_stream_);
@@ -59,9 +94,8 @@ PlotStream::PlotStream(const std::string& path, int width_px, int height_px)
   plmkstrm(&stream);
   if (stream < 0) {
     plsabort(nullptr);
-    g_abort_messages = nullptr;
     std::remove(tmp_path_.c_str());
-    throw std::runtime_error("write_plots: PLplot has no free stream");
+    throw std::runtime_error("PLplot has no free stream");
   }
   open_ = true;
 
@@ -86,20 +120,20 @@ void PlotStream::end() {
   plend1();  // writes the PNG and frees the stream
   plsstrm(previous_stream_);
   plsabort(nullptr);
-  g_abort_messages = nullptr;
   open_ = false;
 }
 
 void PlotStream::commit() {
+  act_on_test_fault(path_);
   end();
-  if (!g_messages.empty()) {
+  if (!g_abort_messages.empty()) {
     std::remove(tmp_path_.c_str());
-    throw std::runtime_error("write_plots: PLplot failed on '" + path_ + "': " + g_messages);
+    throw std::runtime_error("PLplot reported an error while drawing it: " + g_abort_messages);
   }
   if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
     const int err = errno;
     std::remove(tmp_path_.c_str());
-    throw std::runtime_error("write_plots: cannot move '" + tmp_path_ + "' to '" + path_ + "': " + std::strerror(err));
+    throw std::runtime_error("cannot move '" + tmp_path_ + "' to '" + path_ + "': " + std::strerror(err));
   }
 }
 

@@ -1,7 +1,7 @@
 // PNG plots of a run, in the style of the chapter's Figures 6.11-6.21
-// (docs/outputs.md "Plots"). PLplot's cairo PNG driver draws them; plotting is
-// serialized by a process-wide mutex and each plot has its own PLplot stream,
-// so no PLplot state leaks between calls and nothing is printed.
+// (docs/outputs.md "Plots"). PLplot's cairo PNG driver draws them in a child
+// process, so that nothing PLplot or its libraries do (exit, crash, print)
+// reaches the caller: a plot that fails is reported, never fatal.
 #pragma once
 
 #include <array>
@@ -18,6 +18,7 @@ namespace servosim::output {
 
 // File names written by write_plots() into its directory.
 namespace plot_files {
+// The first image view's; the others' are image_trajectory_files().
 inline constexpr const char* image_trajectories = "image_trajectories.png";
 inline constexpr const char* velocity = "velocity.png";
 inline constexpr const char* error = "error.png";
@@ -41,10 +42,31 @@ struct ImagePoint {
 // columns s_<x_name>, s_<y_name>, desired sstar_<x_name>, sstar_<y_name>.
 ImagePoint image_point_from_features(std::string label, const std::string& x_name, const std::string& y_name);
 
-// A rectangle of the image plane (normalized or pixels, as the plot's units).
+// A rectangle of the image plane (normalized or pixels, as the view's units).
 struct ImageArea {
   double x_min = 0, x_max = 0, y_min = 0, y_max = 0;
 };
+
+enum class ImageUnits {
+  normalized,  // x = X/Z, y = Y/Z [6.11]
+  pixels,      // u, v
+};
+
+// One camera's image for plot (a): its points, their units and the image's
+// border. One PNG per view.
+struct ImageView {
+  std::string camera;              // the camera's name: in the title, and in the file name from the second view on
+  std::vector<ImagePoint> points;  // at least one
+  ImageUnits units = ImageUnits::normalized;
+  std::optional<ImageArea> area;   // the image's border, drawn in gray and always in view (min < max)
+};
+
+// The file names of the views' image-trajectory plots, in order:
+// "image_trajectories.png" for the first, "image_trajectories_<camera>.png"
+// for each further one, the camera's name kept to [A-Za-z0-9_-] (other
+// characters become '_', at most 64 of them) and made unique with
+// "_<view number>" when two names meet or a name is empty.
+std::vector<std::string> image_trajectory_files(const std::vector<ImageView>& views);
 
 struct PlotSpec {
   std::string title;  // prefixed to every plot's title ("<title>: image trajectories"); may be empty
@@ -54,12 +76,10 @@ struct PlotSpec {
   std::string abscissa_column = columns::iteration;
   std::string abscissa_label = "iteration";
 
-  // (a) image_trajectories.png; written only when image_points is not empty.
+  // (a) image_trajectories*.png: one per view (none when there is no view).
   // The y axis points down, as in images.
   bool image_trajectories = true;
-  std::vector<ImagePoint> image_points;
-  bool image_pixels = false;             // units of the columns: pixels, else normalized coordinates
-  std::optional<ImageArea> image_area;   // drawn as a frame and always in view (e.g. the image size)
+  std::vector<ImageView> image_views;
 
   // (b) velocity.png: the commanded twist (v, omega), logged in m/s and rad/s.
   bool velocity = true;
@@ -84,11 +104,28 @@ struct PlotSpec {
   std::vector<std::string> feature_columns;  // empty: every column named s_*
 };
 
-// Writes the enabled plots into `dir` (created if missing) and returns the
-// paths written, in the order (a)..(e). Each file is written whole or not at
-// all. Throws std::invalid_argument, before drawing anything, if the log has
-// no rows or an enabled plot names a column the log lacks (the message names
-// the plot and the column), and std::runtime_error if a file cannot be written.
-std::vector<std::string> write_plots(const RunLog& log, const PlotSpec& spec, const std::string& dir);
+// Something to say about one plot file.
+struct PlotIssue {
+  std::string path;     // the file
+  std::string message;  // one line for a human, naming the plot and the file: "write_plots: the velocity plot ..."
+};
+
+struct PlotResult {
+  std::vector<std::string> written;  // the paths written, in the order (a)..(e)
+  std::vector<PlotIssue> failures;   // the plots not written, in the same order
+  std::vector<PlotIssue> warnings;   // about plots written: nothing to draw, values left out, text PLplot printed
+  bool complete() const { return failures.empty(); }
+};
+
+// Writes the enabled plots into `dir` (created if missing). Each file is
+// written whole or not at all: a plot that fails (PLplot's errors, even its
+// exit(), a crash or a hang of its libraries, a file that cannot be written)
+// is in `failures` and leaves no file of its name (one from an earlier run is
+// removed); the other plots are still drawn. Nothing is printed.
+// Throws std::invalid_argument, before drawing anything, if the spec is wrong:
+// the log has no rows, an enabled plot names a column the log lacks (the
+// message names the plot and the column), a view has no point or a bad area,
+// the size is outside 100..10000 px. Safe to call from several threads.
+[[nodiscard]] PlotResult write_plots(const RunLog& log, const PlotSpec& spec, const std::string& dir);
 
 }  // namespace servosim::output
