@@ -1,7 +1,8 @@
 # Install rules of the plugin SDK package: `cmake --install build --prefix P`
 # (or `--component sdk` for the package alone) lays out
 #
-#   P/include/servosim/plugin_abi.h, sdk.hpp, sdk_params.hpp, abi_names.hpp
+#   P/include/servosim/plugin_abi.h, sdk.hpp, sdk_params.hpp, abi_names.hpp,
+#                      jacobian_check.hpp, testkit.hpp (servosim::testkit)
 #   P/include/servosim/math/*.hpp, P/include/servosim/vs/*.hpp
 #   P/lib/libservosim_math.a, P/lib/libservosim_vs.a          (static, PIC)
 #   P/lib/cmake/servosim/servosimConfig.cmake, ...Version.cmake, servosimTargets*.cmake,
@@ -19,6 +20,7 @@ set(_servosim_cmake_dir "lib/cmake/servosim")
 set_target_properties(servosim_math PROPERTIES EXPORT_NAME math)
 set_target_properties(servosim_vs PROPERTIES EXPORT_NAME vs)
 set_target_properties(servosim_sdk PROPERTIES EXPORT_NAME sdk)
+set_target_properties(servosim_testkit PROPERTIES EXPORT_NAME testkit)
 
 # A sanitized build installs instrumented static libraries: whatever links them
 # (an out-of-tree plugin) is compiled and linked with the same sanitizers, so it
@@ -28,7 +30,7 @@ if(SERVOSIM_SANITIZE)
   target_link_options(servosim_math INTERFACE "$<INSTALL_INTERFACE:${SERVOSIM_SANITIZE_LINK_OPTIONS}>")
 endif()
 
-install(TARGETS servosim_math servosim_vs servosim_sdk
+install(TARGETS servosim_math servosim_vs servosim_sdk servosim_testkit
   EXPORT servosimTargets
   ARCHIVE DESTINATION lib COMPONENT sdk
   LIBRARY DESTINATION lib COMPONENT sdk

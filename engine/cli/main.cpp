@@ -10,7 +10,7 @@
 #include <iostream>
 
 #include "run_outputs.hpp"
-#include "servosim/host/plugin_resolver.hpp"
+#include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/loader/plugin_error.hpp"
 #include "servosim/loader/plugin_list.hpp"
@@ -44,8 +44,7 @@ void print_progress(const host::RunResult& r, long max_iterations) {
 int run(const Options& opt) {
   scene::Scene scene = scene::load_scene(opt.scene);
   if (opt.no_plots) scene.output.plots = false;
-  const loader::PluginRegistry registry = host::registry_for(scene, opt.plugin_path);
-  host::Simulation sim(scene, host::registry_resolver(registry));
+  host::Simulation sim(host::make_model(scene, opt.plugin_path));
   const std::string out = opt.out.empty() ? "out/" + scene.name : opt.out;
   if (!opt.quiet) std::cout << "servosim: running " << scene.name << " (" << opt.scene << ")\n";
   const bool tty = !opt.quiet && isatty(STDERR_FILENO);
@@ -69,10 +68,9 @@ int run(const Options& opt) {
 
 int check(const Options& opt) {
   const scene::Scene scene = scene::load_scene(opt.scene);
-  const loader::PluginRegistry registry = host::registry_for(scene, opt.plugin_path);
   // Building the simulation resolves every plugin, validates its parameters,
   // creates the instances and measures s*: everything but the run.
-  host::Simulation sim(scene, host::registry_resolver(registry));
+  host::Simulation sim(host::make_model(scene, opt.plugin_path));
   std::cout << opt.scene << ": OK (" << scene.sensors.size() << " sensor(s), " << sim.s_star().size()
             << " features, controller " << scene.controller.plugin << ")\n";
   return 0;

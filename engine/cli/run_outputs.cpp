@@ -1,6 +1,7 @@
 #include "run_outputs.hpp"
 
 #include <filesystem>
+#include <iostream>
 
 #include "servosim/output/plots.hpp"
 
@@ -13,18 +14,24 @@ output::PlotSpec plot_spec(const host::Simulation& sim) {
   const host::RunResult& result = sim.result();
   output::PlotSpec spec;
   spec.title = scene.name;
-  int label = 1;
-  for (const auto& [x, y] : result.image_point_features)
-    spec.image_points.push_back(output::image_point_from_features(std::to_string(label++), x, y));
-  // The image points are pixels when the sensor named them xp/yp.
-  spec.image_pixels = !result.image_point_features.empty() &&
-                      result.image_point_features.front().first.find("_xp") != std::string::npos;
   const scene::Camera& cam = scene.cameras.front();
-  const scene::CameraIntrinsics& K = cam.model_intrinsics;
-  if (spec.image_pixels) {
-    spec.image_area = output::ImageArea{0.0, double(K.width), 0.0, double(K.height)};
-  } else {
-    spec.image_area = output::ImageArea{-K.cx / K.fx, (K.width - K.cx) / K.fx, -K.cy / K.fy, (K.height - K.cy) / K.fy};
+  // One image view per camera and units, as the sensors declared their rows.
+  for (const host::CameraImagePoints& declared : result.image_points) {
+    const scene::Camera* c = declared.camera.empty() ? &cam : scene.find_camera(declared.camera);
+    output::ImageView view;
+    view.camera = c ? c->name : declared.camera;
+    int label = 1;
+    for (const auto& [x, y] : declared.points)
+      view.points.push_back(output::image_point_from_features(std::to_string(label++), x, y));
+    view.units = declared.pixels ? output::ImageUnits::pixels : output::ImageUnits::normalized;
+    if (c) {
+      const scene::CameraIntrinsics& K = c->model_intrinsics;
+      if (declared.pixels)
+        view.area = output::ImageArea{0.0, double(K.width), 0.0, double(K.height)};
+      else
+        view.area = output::ImageArea{-K.cx / K.fx, (K.width - K.cx) / K.fx, -K.cy / K.fy, (K.height - K.cy) / K.fy};
+    }
+    if (!view.points.empty()) spec.image_views.push_back(std::move(view));
   }
   // The camera trajectory in the desired camera frame, as the chapter draws it.
   spec.wMr = cam.wMc_desired;
@@ -46,7 +53,11 @@ std::vector<std::string> write_run_outputs(const host::Simulation& sim, const st
   output::write_summary_json(result.summary, dir + "/summary.json");
   written.push_back(dir + "/summary.json");
   if (scene.output.plots && result.log.num_rows() > 0) {
-    for (const auto& p : output::write_plots(result.log, plot_spec(sim), dir)) written.push_back(p);
+    const output::PlotResult plots = output::write_plots(result.log, plot_spec(sim), dir);
+    for (const auto& p : plots.written) written.push_back(p);
+    // A plot that fails does not change the run's verdict.
+    for (const auto& f : plots.failures) std::cerr << "servosim: warning: " << f.message << "\n";
+    for (const auto& w : plots.warnings) std::cerr << "servosim: warning: " << w.message << "\n";
   }
   return written;
 }

@@ -1,7 +1,15 @@
 # The plugin loader is its own library (dl only), used by the run loop and the CLI.
 add_subdirectory(loader)
 
-add_library(servosim_host src/simulation.cpp src/plugin_resolver.cpp)
+add_library(servosim_host
+  src/diagnostics.cpp
+  src/host_services.cpp
+  src/model.cpp
+  src/plant.cpp
+  src/sensor_stack.cpp
+  src/simulation.cpp
+  src/stop_rules.cpp
+)
 add_library(servosim::host ALIAS servosim_host)
 target_include_directories(servosim_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(servosim_host PUBLIC servosim_scene servosim_output servosim_loader servosim::sdk servosim_math

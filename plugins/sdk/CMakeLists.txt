@@ -11,3 +11,9 @@ servosim_restrict_links(servosim_sdk ALLOWED servosim_math)
 
 # servosim_add_plugin() for sensors/ and plugins/controllers/ (CMake functions are global).
 include(ServosimPlugin)
+
+# The plugin author's test kit (servosim/testkit.hpp): a fake host, loading a
+# built plugin, finite-difference checks of its interaction matrices.
+add_library(servosim_testkit INTERFACE)
+add_library(servosim::testkit ALIAS servosim_testkit)
+target_link_libraries(servosim_testkit INTERFACE servosim_sdk ${CMAKE_DL_LIBS})

@@ -76,7 +76,7 @@ class CameraLines : public sdk::Sensor {
         map_(camera_.model_map()),
         target_(ctx.string("target")),
         geometry_(read_target_geometry(ctx, "camera_lines", target_)),
-        depth_(parse_depth_choice(ctx.string("depth"))),
+        depth_(depth_choice(ctx)),
         depth_value_(ctx.number("depth_value")) {
     if (geometry_.kind != sdk::GeometryKind::Segments)
       throw std::invalid_argument("camera_lines: target '" + target_ + "' is a " + geometry_kind_name(geometry_.kind) +
@@ -87,7 +87,6 @@ class CameraLines : public sdk::Sensor {
       if (!((geometry_.points[2 * i + 1] - geometry_.points[2 * i]).norm() > 0.0))
         throw std::invalid_argument("camera_lines: target '" + target_ + "': segment " + std::to_string(i) +
                                     " has two equal end points (no line)");
-    check_depth_value("camera_lines", depth_, depth_value_);
   }
 
   int dimension() const override { return 2 * static_cast<int>(lines()); }
@@ -98,7 +97,8 @@ class CameraLines : public sdk::Sensor {
 
   double feature_period(int row) const override { return row % 2 ? 2.0 * kPi : 0.0; }
 
-  void measure(sdk::At at, sdk::SensorOutput& out) override {
+  void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    const sdk::At at = request.at;
     const Pose cMo = camera_.cMf(geometry_.body, at);
     const Pose cdMo = at == sdk::At::Desired ? cMo : camera_.cMf(geometry_.body, sdk::At::Desired);
     for (std::size_t i = 0; i < lines(); ++i) {
@@ -131,7 +131,7 @@ class CameraLines : public sdk::Sensor {
       out.s.segment<2>(r) = f.s;
       out.L_hat.middleRows<2>(r) = f.L;
       if (out.wants_L_true())
-        out.L_true.middleRows<2>(r) = measured.J * line_feature(line->rho, line->theta, line->plane).L;
+        out.L_true().middleRows<2>(r) = measured.J * line_feature(line->rho, line->theta, line->plane).L;
     }
   }
 
@@ -172,7 +172,7 @@ class CameraLines : public sdk::Sensor {
 SERVOSIM_SENSOR_PLUGIN(servosim::sensors::CameraLines, "camera_lines", "1.0",
                        "Image lines (rho, theta) of a target's 3-D segments with L [6.31]",
                        SERVOSIM_PARAM_STRING("target", SERVOSIM_REQUIRED, "target whose segments are observed"),
-                       SERVOSIM_PARAM_STRING("depth", "current",
+                       SERVOSIM_PARAM_CHOICE("depth", "current", "current|desired|constant",
                                              "depth of the lines in L-hat: current (true), desired (at the desired "
                                              "pose), constant"),
-                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m"));
+                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0));

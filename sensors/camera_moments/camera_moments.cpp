@@ -106,7 +106,7 @@ class CameraMoments : public sdk::Sensor {
         map_(camera_.model_map()),
         target_(ctx.string("target")),
         geometry_(read_target_geometry(ctx, "camera_moments", target_)),
-        depth_(parse_depth_choice(ctx.string("depth"))),
+        depth_(depth_choice(ctx)),
         depth_value_(ctx.number("depth_value")) {
     const std::string who = "camera_moments: target '" + target_ + "'";
     if (geometry_.kind != sdk::GeometryKind::Polygon && geometry_.kind != sdk::GeometryKind::Points)
@@ -117,7 +117,6 @@ class CameraMoments : public sdk::Sensor {
       throw std::invalid_argument(who + " has " + std::to_string(geometry_.points.size()) +
                                   " vertices or points; expected at least 3");
     fit_plane(who);
-    check_depth_value("camera_moments", depth_, depth_value_);
 
     std::set<std::string> seen;
     const auto add = [&](Row row, const char* param) {
@@ -143,7 +142,8 @@ class CameraMoments : public sdk::Sensor {
     return rows_[static_cast<std::size_t>(row)].kind == RowKind::Alpha ? kPi : 0.0;
   }
 
-  void measure(sdk::At at, sdk::SensorOutput& out) override {
+  void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    const sdk::At at = request.at;
     try {
       measure_rows(at, out);
     } catch (const std::invalid_argument& e) {
@@ -241,7 +241,7 @@ class CameraMoments : public sdk::Sensor {
           out.L_hat.row(ri) = f.L.row(k);
           if (want_true) {
             const double scale = k == 0 ? map_.kx * map_.ky : k == 1 ? map_.kx : map_.ky;
-            out.L_true.row(ri) = scale * Mt->interaction_area_centroid(plane_true).row(k);
+            out.L_true().row(ri) = scale * Mt->interaction_area_centroid(plane_true).row(k);
           }
           break;
         }
@@ -251,13 +251,13 @@ class CameraMoments : public sdk::Sensor {
             if (const std::optional<double> ref = desired_orientation()) alpha = near_angle(alpha, *ref, kPi);
           out.s(ri) = alpha;
           out.L_hat.row(ri) = M.interaction_orientation(plane);  // [6.40]
-          if (want_true) out.L_true.row(ri) = orientation_true(*Mt, plane_true);
+          if (want_true) out.L_true().row(ri) = orientation_true(*Mt, plane_true);
           break;
         }
         case RowKind::Raw: {
           out.s(ri) = M.m(row.i, row.j);
           out.L_hat.row(ri) = M.interaction_m(row.i, row.j, plane);  // [6.36]
-          if (want_true) out.L_true.row(ri) = raw_true(*Mt, row.i, row.j, plane_true);
+          if (want_true) out.L_true().row(ri) = raw_true(*Mt, row.i, row.j, plane_true);
           break;
         }
         case RowKind::Centred: {
@@ -265,7 +265,7 @@ class CameraMoments : public sdk::Sensor {
           out.L_hat.row(ri) = M.interaction_mu(row.i, row.j, plane);  // [6.38]
           if (want_true) {
             const int w = region_ ? 1 : 0;
-            out.L_true.row(ri) = std::pow(map_.kx, row.i + w) * std::pow(map_.ky, row.j + w) *
+            out.L_true().row(ri) = std::pow(map_.kx, row.i + w) * std::pow(map_.ky, row.j + w) *
                                  Mt->interaction_mu(row.i, row.j, plane_true);
           }
           break;
@@ -315,10 +315,10 @@ class CameraMoments : public sdk::Sensor {
 SERVOSIM_SENSOR_PLUGIN(servosim::sensors::CameraMoments, "camera_moments", "1.0",
                        "Image moments of a planar polygon (or discrete moments of points) with L [6.34]-[6.40]",
                        SERVOSIM_PARAM_STRING("target", SERVOSIM_REQUIRED, "polygon or points target"),
-                       SERVOSIM_PARAM_STRING("depth", "current",
+                       SERVOSIM_PARAM_CHOICE("depth", "current", "current|desired|constant",
                                              "target plane in L-hat: current (true), desired (at the desired pose), "
                                              "constant (fronto-parallel at depth_value)"),
-                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m"),
+                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0),
                        SERVOSIM_PARAM_STRING_LIST("features", "[a, xg, yg, alpha]",
                                                   "which of a, xg, yg, alpha (s keeps the order given)"),
                        SERVOSIM_PARAM_STRING_LIST("moments", "[]",

@@ -2,7 +2,11 @@
 // normalized coordinates [6.12] (or pixels [6.18]), with L-hat [6.16] / [6.19]
 // at the depth the scene chooses. s* may come from another target
 // (`desired_target`): a desired image taught on a different object, which the
-// camera may be unable to reach (then the task has a local minimum [6.85]).
+// camera may be unable to reach (then the task has a local minimum [6.85]);
+// computed at the desired pose or learned there, it is that target's image.
+// Under model error (model_intrinsics != intrinsics) s is the true image read
+// through the model (model_map.hpp), and L_true the exact derivative of that
+// s: the true [6.16] with its rows scaled by kx, ky.
 #include <cmath>
 
 #include "ideal_camera.hpp"
@@ -15,12 +19,11 @@ namespace {
 class CameraPoints : public sdk::Sensor {
  public:
   explicit CameraPoints(const sdk::Context& ctx)
-      : ctx_(ctx),
-        camera_(ctx),
+      : camera_(ctx),
         target_(ctx.string("target")),
         geometry_(ctx.target_geometry(target_)),
         desired_geometry_(desired_geometry(ctx, target_, geometry_)),
-        depth_(parse_depth_choice(ctx.string("depth"))),
+        depth_(depth_choice(ctx)),
         depth_value_(ctx.number("depth_value")),
         pixels_(parse_units(ctx.string("units"))) {
     if (geometry_.kind != sdk::GeometryKind::Points && geometry_.kind != sdk::GeometryKind::Polygon)
@@ -30,7 +33,6 @@ class CameraPoints : public sdk::Sensor {
       throw std::invalid_argument("camera_points: desired_target has " +
                                   std::to_string(desired_geometry_.points.size()) + " points, target '" + target_ +
                                   "' has " + std::to_string(geometry_.points.size()));
-    check_depth_value("camera_points", depth_, depth_value_);
   }
 
   int dimension() const override { return 2 * static_cast<int>(geometry_.points.size()); }
@@ -39,12 +41,23 @@ class CameraPoints : public sdk::Sensor {
     return std::string(pixels_ ? (row % 2 ? "yp" : "xp") : (row % 2 ? "y" : "x")) + std::to_string(row / 2);
   }
 
-  void measure(sdk::At at, sdk::SensorOutput& out) override {
-    const sdk::TargetGeometry& geometry = at == sdk::At::Desired ? desired_geometry_ : geometry_;
+  // Rows 2i, 2i+1 are image point i.
+  sdk::FeatureInfo feature_info(int row) const override {
+    const auto units = pixels_ ? sdk::ImageUnits::Pixels : sdk::ImageUnits::Normalized;
+    return row % 2 ? sdk::image_y(feature_name(row), row / 2, units) : sdk::image_x(feature_name(row), row / 2, units);
+  }
+
+  void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    const sdk::At at = request.at;
+    // s* (computed at the desired pose, or learned there) is the image of the
+    // desired target; s the image of the target.
+    const sdk::TargetGeometry& geometry = request.for_s_star ? desired_geometry_ : geometry_;
     const Pose cMo = camera_.cMf(geometry.body, at);
+    // Z* [6.77]: the depths of the desired image's points at the desired pose.
     const Pose cdMo = depth_ == DepthChoice::Desired ? camera_.cMf(desired_geometry_.body, sdk::At::Desired) : cMo;
     const Intrinsics model = camera_.model();
     const Intrinsics truth = camera_.truth();
+    const ModelMap map = camera_.model_map();
     for (std::size_t i = 0; i < geometry.points.size(); ++i) {
       const int r = 2 * static_cast<int>(i);
       const Vector3 cX = cMo * geometry.points[i];
@@ -55,20 +68,24 @@ class CameraPoints : public sdk::Sensor {
         continue;
       }
       const double Z = depth_ == DepthChoice::Current   ? cX.z()
-                       : depth_ == DepthChoice::Desired ? (cdMo * geometry_.points[i]).z()
+                       : depth_ == DepthChoice::Desired ? (cdMo * desired_geometry_.points[i]).z()
                                                         : depth_value_;
       if (pixels_) {
+        // The measured pixel is the true one (the model maps it back the same way).
         const Eigen::Vector2d xp = normalized_to_pixel(x.x(), x.y(), model);
         out.s.segment<2>(r) = xp;
-        out.L_hat.middleRows<2>(r) = point_interaction_px(xp.x(), xp.y(), Z, model);
+        out.L_hat.middleRows<2>(r) = point_interaction_px(xp.x(), xp.y(), Z, model);  // [6.19]
         if (out.wants_L_true()) {
           const Eigen::Vector2d xp_true = normalized_to_pixel(x_true.x(), x_true.y(), truth);
-          out.L_true.middleRows<2>(r) = point_interaction_px(xp_true.x(), xp_true.y(), cX.z(), truth);
+          out.L_true().middleRows<2>(r) = point_interaction_px(xp_true.x(), xp_true.y(), cX.z(), truth);
         }
       } else {
         out.s.segment<2>(r) = x;
         out.L_hat.middleRows<2>(r) = point_interaction(x.x(), x.y(), Z);  // [6.16]
-        if (out.wants_L_true()) out.L_true.middleRows<2>(r) = point_interaction(x_true.x(), x_true.y(), cX.z());
+        // x = kx x_true + bx (model_map.hpp): the measured s moves kx (ky) times as fast as the true one.
+        if (out.wants_L_true())
+          out.L_true().middleRows<2>(r) =
+              Eigen::Vector2d(map.kx, map.ky).asDiagonal() * point_interaction(x_true.x(), x_true.y(), cX.z());
       }
     }
   }
@@ -80,13 +97,8 @@ class CameraPoints : public sdk::Sensor {
     return name.empty() || name == target ? own : ctx.target_geometry(name);
   }
 
-  static bool parse_units(const std::string& units) {
-    if (units == "normalized") return false;
-    if (units == "pixels") return true;
-    throw std::invalid_argument("parameter 'units': expected normalized or pixels, got '" + units + "'");
-  }
+  static bool parse_units(const std::string& units) { return units == "pixels"; }  // a declared choice
 
-  const sdk::Context& ctx_;
   IdealCamera camera_;
   std::string target_;
   sdk::TargetGeometry geometry_;
@@ -102,9 +114,9 @@ class CameraPoints : public sdk::Sensor {
 SERVOSIM_SENSOR_PLUGIN(servosim::sensors::CameraPoints, "camera_points", "1.0",
                        "Image points of a target (normalized or pixels) with L [6.16]/[6.19]",
                        SERVOSIM_PARAM_STRING("target", SERVOSIM_REQUIRED, "target whose points are observed"),
-                       SERVOSIM_PARAM_STRING("depth", "current",
+                       SERVOSIM_PARAM_CHOICE("depth", "current", "current|desired|constant",
                                              "depth in L-hat: current (true Z), desired (Z*), constant"),
-                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m"),
-                       SERVOSIM_PARAM_STRING("units", "normalized", "normalized or pixels"),
+                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0),
+                       SERVOSIM_PARAM_CHOICE("units", "normalized", "normalized|pixels", "image coordinates: normalized [6.12] or pixels [6.17]"),
                        SERVOSIM_PARAM_STRING("desired_target", "",
                                              "target whose image at the desired pose gives s* (default: target)"));

@@ -41,7 +41,7 @@ class CameraSphere : public sdk::Sensor {
         map_(camera_.model_map()),
         target_(ctx.string("target")),
         geometry_(read_target_geometry(ctx, "camera_sphere", target_)),
-        depth_(parse_depth_choice(ctx.string("depth"))),
+        depth_(depth_choice(ctx)),
         depth_value_(ctx.number("depth_value")) {
     if (geometry_.kind != sdk::GeometryKind::Sphere)
       throw std::invalid_argument("camera_sphere: target '" + target_ + "' is a " + geometry_kind_name(geometry_.kind) +
@@ -50,7 +50,6 @@ class CameraSphere : public sdk::Sensor {
       throw std::invalid_argument("camera_sphere: target '" + target_ +
                                   "': expected one centre and a radius > 0 (got " + std::to_string(geometry_.radius) +
                                   ")");
-    check_depth_value("camera_sphere", depth_, depth_value_);
   }
 
   int dimension() const override { return 3; }
@@ -60,7 +59,8 @@ class CameraSphere : public sdk::Sensor {
     return names[row];
   }
 
-  void measure(sdk::At at, sdk::SensorOutput& out) override {
+  void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    const sdk::At at = request.at;
     const SphereImage im = image_at(at, "");
     const sdk::CameraModel& truth = camera_.true_model();
     const double xr = 2.0 * std::sqrt(im.n20), yr = 2.0 * std::sqrt(im.n02);  // half-extents of the ellipse
@@ -87,7 +87,7 @@ class CameraSphere : public sdk::Sensor {
       throw sdk::Error(SERVOSIM_FEATURE_LOST, "camera_sphere: target '" + target_ + "': " + e.what());
     }
     if (out.wants_L_true())
-      out.L_true = Eigen::Vector3d(kx * ky, kx, ky).asDiagonal() * sphere_interaction(im);
+      out.L_true() = Eigen::Vector3d(kx * ky, kx, ky).asDiagonal() * sphere_interaction(im);
   }
 
  private:
@@ -115,7 +115,7 @@ class CameraSphere : public sdk::Sensor {
 SERVOSIM_SENSOR_PLUGIN(servosim::sensors::CameraSphere, "camera_sphere", "1.0",
                        "Area and centre of gravity (a, xg, yg) of a sphere's image with L [6.34]/[6.88]",
                        SERVOSIM_PARAM_STRING("target", SERVOSIM_REQUIRED, "sphere target"),
-                       SERVOSIM_PARAM_STRING("depth", "current",
+                       SERVOSIM_PARAM_CHOICE("depth", "current", "current|desired|constant",
                                              "limb plane in L-hat: current (true), desired (at the desired pose), "
                                              "constant (fronto-parallel at depth_value)"),
-                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m"));
+                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0));

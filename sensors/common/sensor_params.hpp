@@ -10,24 +10,12 @@
 
 namespace servosim::sensors {
 
-// The depth a sensor puts into its L-hat (the scene's `depth` parameter).
+// The depth a sensor puts into its L-hat (the scene's `depth` parameter), a
+// declared choice "current|desired|constant" whose depth_value is declared
+// > 0: the host and the SDK have checked both before create().
 enum class DepthChoice { Current, Desired, Constant };
 
-// `plugin`, when given, starts the message ("hybrid_2half_d: parameter 'depth': ...").
-inline DepthChoice parse_depth_choice(const std::string& text, const char* plugin = nullptr) {
-  if (text == "current") return DepthChoice::Current;
-  if (text == "desired") return DepthChoice::Desired;
-  if (text == "constant") return DepthChoice::Constant;
-  throw std::invalid_argument((plugin ? std::string(plugin) + ": " : std::string()) +
-                              "parameter 'depth': expected current, desired or constant, got '" + text + "'");
-}
-
-// depth_value is used (and must be > 0) only with depth = constant.
-inline void check_depth_value(const char* plugin, DepthChoice depth, double depth_value) {
-  if (depth == DepthChoice::Constant && !(depth_value > 0.0))
-    throw std::invalid_argument(std::string(plugin) + ": depth_value must be > 0 (got " + std::to_string(depth_value) +
-                                ")");
-}
+inline DepthChoice depth_choice(const sdk::Context& ctx) { return static_cast<DepthChoice>(ctx.choice("depth")); }
 
 inline const char* geometry_kind_name(sdk::GeometryKind kind) {
   switch (kind) {

@@ -42,20 +42,8 @@ Variant parse_variant(const std::string& text) {
       "hybrid_2half_d: parameter 'variant': expected xy_logz_thetau or cstar_t_c_xy_thetauz, got '" + text + "'");
 }
 
-std::string text_of(double value) {
-  std::ostringstream os;
-  os << value;
-  return os.str();
-}
-
-Vector3 parse_point(const std::vector<double>& p) {
-  if (p.size() != 3)
-    throw std::invalid_argument("hybrid_2half_d: parameter 'point': expected 3 numbers [x, y, z], got " +
-                                std::to_string(p.size()));
-  const Vector3 oP(p[0], p[1], p[2]);
-  if (!oP.allFinite()) throw std::invalid_argument("hybrid_2half_d: parameter 'point': expected finite numbers");
-  return oP;
-}
+// A declared list of 3 finite numbers (checked by the host and the SDK).
+Vector3 parse_point(const std::vector<double>& p) { return Vector3(p[0], p[1], p[2]); }
 
 class Hybrid2HalfD : public sdk::Sensor {
  public:
@@ -66,11 +54,8 @@ class Hybrid2HalfD : public sdk::Sensor {
         object_(ctx.string("object")),
         variant_(parse_variant(ctx.string("variant"))),
         oP_(parse_point(ctx.numbers("point"))),
-        depth_(parse_depth_choice(ctx.string("depth"), "hybrid_2half_d")),
+        depth_(depth_choice(ctx)),
         depth_value_(ctx.number("depth_value")) {
-    if (depth_ == DepthChoice::Constant && !(depth_value_ > 0.0 && std::isfinite(depth_value_)))
-      throw std::invalid_argument("hybrid_2half_d: parameter 'depth_value': must be > 0 with depth: constant, got " +
-                                  text_of(depth_value_));
     check_object_frame(ctx, "hybrid_2half_d", object_);
   }
 
@@ -82,7 +67,16 @@ class Hybrid2HalfD : public sdk::Sensor {
     return (variant_ == Variant::XyLogzThetaU ? xy_logz_thetau : cstar_t_c_xy_thetauz)[row];
   }
 
-  void measure(sdk::At at, sdk::SensorOutput& out) override {
+  // The point's (x, y) rows are an image point (normalized coordinates).
+  sdk::FeatureInfo feature_info(int row) const override {
+    const int x_row = variant_ == Variant::XyLogzThetaU ? 0 : 3;
+    if (row == x_row) return sdk::image_x(feature_name(row), 0);
+    if (row == x_row + 1) return sdk::image_y(feature_name(row), 0);
+    return sdk::Sensor::feature_info(row);
+  }
+
+  void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    const sdk::At at = request.at;
     const Pose wMc = ctx_.frame_pose({}, at);
     const Pose cMo = inverse(wMc) * ctx_.frame_pose(object_, at);
     const Pose cdMc = cdMc_at(ctx_, at, wMc);
@@ -106,17 +100,17 @@ class Hybrid2HalfD : public sdk::Sensor {
     if (variant_ == Variant::XyLogzThetaU) {
       out.s << x, (in_front ? std::log(cP.z()) : 0.0), theta_u;  // s - s* = e of [6.73]
       out.L_hat = hybrid_2half_d_interaction(x_L, Z_L, theta_u);  // [6.73]
-      if (out.wants_L_true()) out.L_true = hybrid_2half_d_interaction(x_true, Z_true, theta_u);
+      if (out.wants_L_true()) out.L_true() = hybrid_2half_d_interaction(x_true, Z_true, theta_u);
       if (!in_front) invalidate(out, 2);
     } else {
       xy = 3;
       out.s << cdMc.translation(), x, theta_u.z();  // s - s* = e of [6.75]
       out.L_hat = hybrid_2half_d_translation_interaction(cdMc.linear(), x_L, Z_L);  // [6.75]
-      if (out.wants_L_true()) out.L_true = hybrid_2half_d_translation_interaction(cdMc.linear(), x_true, Z_true);
+      if (out.wants_L_true()) out.L_true() = hybrid_2half_d_translation_interaction(cdMc.linear(), x_true, Z_true);
     }
     if (out.wants_L_true()) {
-      out.L_true.row(xy) *= map_.kx;  // dx/dx_true
-      out.L_true.row(xy + 1) *= map_.ky;
+      out.L_true().row(xy) *= map_.kx;  // dx/dx_true
+      out.L_true().row(xy + 1) *= map_.ky;
     }
     if (!point_ok) {
       invalidate(out, xy);
@@ -129,7 +123,7 @@ class Hybrid2HalfD : public sdk::Sensor {
     out.set_valid(row, false);
     out.s(row) = 0.0;
     out.L_hat.row(row).setZero();
-    if (out.wants_L_true()) out.L_true.row(row).setZero();
+    if (out.wants_L_true()) out.L_true().row(row).setZero();
   }
 
   const sdk::Context& ctx_;
@@ -148,11 +142,12 @@ class Hybrid2HalfD : public sdk::Sensor {
 SERVOSIM_SENSOR_PLUGIN(servosim::sensors::Hybrid2HalfD, "hybrid_2half_d", "1.0",
                        "2-1/2-D features of one point and c*Rc, L [6.73] / [6.75]",
                        SERVOSIM_PARAM_STRING("object", SERVOSIM_REQUIRED, "frame (body) of the object"),
-                       SERVOSIM_PARAM_STRING("variant", "xy_logz_thetau",
+                       SERVOSIM_PARAM_CHOICE("variant", "xy_logz_thetau", "xy_logz_thetau|cstar_t_c_xy_thetauz",
                                              "xy_logz_thetau (x, y, log Z, thetaU) [6.73] or "
                                              "cstar_t_c_xy_thetauz (c*_t_c, x, y, theta u_z) [6.75]"),
                        SERVOSIM_PARAM_NUMBER_LIST("point", "[0, 0, 0]",
-                                                  "the characteristic point in the object frame, m"),
-                       SERVOSIM_PARAM_STRING("depth", "current",
+                                                  "the characteristic point in the object frame, m")
+                           .items(3),
+                       SERVOSIM_PARAM_CHOICE("depth", "current", "current|desired|constant",
                                              "depth in L-hat: current (true Z), desired (Z*), constant"),
-                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m"));
+                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0));

@@ -65,7 +65,8 @@ class Pose3d : public sdk::Sensor {
     return std::string(translation_row ? "t" : "tu") + axes[row % 3];
   }
 
-  void measure(sdk::At at, sdk::SensorOutput& out) override {
+  void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    const sdk::At at = request.at;
     const Pose wMc = ctx_.frame_pose({}, at);
     const Pose cMo = inverse(wMc) * ctx_.frame_pose(object_, at);
     const Pose cdMc = cdMc_at(ctx_, at, wMc);
@@ -85,7 +86,7 @@ class Pose3d : public sdk::Sensor {
       out.s.segment<3>(row) = f.s;
       out.L_hat.middleRows<3>(row) = f.L;
     }
-    if (out.wants_L_true()) out.L_true = out.L_hat;
+    if (out.wants_L_true()) out.L_true() = out.L_hat;
   }
 
  private:
@@ -101,9 +102,9 @@ class Pose3d : public sdk::Sensor {
 SERVOSIM_SENSOR_PLUGIN(servosim::sensors::Pose3d, "pose3d", "1.0",
                        "3-D pose features (translation, thetaU) from the exact pose, L [6.45]-[6.54]",
                        SERVOSIM_PARAM_STRING("object", SERVOSIM_REQUIRED, "frame (body) of the object"),
-                       SERVOSIM_PARAM_STRING("translation", "c_t_o",
+                       SERVOSIM_PARAM_CHOICE("translation", "c_t_o", "c_t_o|cstar_t_c|o_t_c|none",
                                              "translation part: c_t_o [6.51], cstar_t_c [6.54], o_t_c [6.53] "
                                              "or none"),
-                       SERVOSIM_PARAM_STRING("rotation", "cstar_R_c",
+                       SERVOSIM_PARAM_CHOICE("rotation", "cstar_R_c", "cstar_R_c|c_R_cstar|none",
                                              "rotation part: cstar_R_c (thetaU of c*Rc [6.45]), c_R_cstar "
                                              "(thetaU of cRc* [6.49]) or none"));

@@ -5,7 +5,7 @@
 // row in memory and moves the camera by exp(v dt). Reports iterations/s.
 #include <benchmark/benchmark.h>
 
-#include "servosim/host/plugin_resolver.hpp"
+#include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/scene/scene_loader.hpp"
 
@@ -19,7 +19,7 @@ void run_loop(benchmark::State& state, const char* scene_file) {
   long iterations = 0;
   for (auto _ : state) {
     state.PauseTiming();  // set-up (plugin instances, s*, log reservation) is not the loop
-    host::Simulation sim(scene, host::registry_resolver(registry));
+    host::Simulation sim(scene, registry);
     state.ResumeTiming();
     while (sim.step()) {
     }

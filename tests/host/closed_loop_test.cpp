@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "servosim/host/plugin_resolver.hpp"
+#include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -33,7 +33,7 @@ struct ServoRun {
 ServoRun run_scene(const scene::Scene& scene) {
   ServoRun r{scene, {}, {}};
   const loader::PluginRegistry registry = host::registry_for(r.scene);
-  host::Simulation sim(r.scene, host::registry_resolver(registry));
+  host::Simulation sim(r.scene, registry);
   do {
     r.wMc.push_back(sim.wMc());
   } while (sim.step());
@@ -147,7 +147,6 @@ TEST(PbvsCtO, TargetOriginMovesOnAStraightLineInTheImage) {
   const ServoRun coarse = run_scene(scene);
   ASSERT_TRUE(coarse.result.summary.converged) << coarse.result.summary.reason;
   scene.timing.control_period /= 4.0;
-  scene.timing.physics_steps_per_control /= 4;
   scene.stop.max_iterations *= 4;
   const ServoRun fine = run_scene(scene);
   ASSERT_TRUE(fine.result.summary.converged) << fine.result.summary.reason;

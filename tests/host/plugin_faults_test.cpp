@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "servosim/host/plugin_resolver.hpp"
+#include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/scene/scene_loader.hpp"
 
@@ -27,7 +27,7 @@ const std::string kRegulator = "  plugin: regulator\n  params: {combination: cur
 
 output::Summary run(const scene::Scene& scene) {
   const loader::PluginRegistry registry = host::registry_for(scene, {SERVOSIM_TEST_FIXTURE_DIR});
-  host::Simulation sim(scene, host::registry_resolver(registry));
+  host::Simulation sim(scene, registry);
   const host::RunResult& r = sim.run();
   EXPECT_TRUE(r.finished);
   // The camera never received a non-finite twist.

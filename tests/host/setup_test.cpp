@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "servosim/host/plugin_resolver.hpp"
+#include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/scene/scene_loader.hpp"
 
@@ -82,7 +82,7 @@ std::string points_sensor(const std::string& name, const std::string& camera, co
 std::string setup_error(const scene::Scene& scene) {
   const loader::PluginRegistry registry = host::registry_for(scene);
   try {
-    host::Simulation sim(scene, host::registry_resolver(registry));
+    host::Simulation sim(scene, registry);
   } catch (const host::SetupError& e) {
     return e.what();
   }
@@ -127,7 +127,7 @@ TEST(HostSetup, SensorOnACameraCarriedByTheControlledOneIsAccepted) {
     const scene::Scene scene = scene::load_scene_from_string(mounts_yaml(sensors), kVirtual);
     const loader::PluginRegistry registry = host::registry_for(scene);
     try {
-      host::Simulation sim(scene, host::registry_resolver(registry));
+      host::Simulation sim(scene, registry);
       const host::RunResult& r = sim.run();
       EXPECT_TRUE(r.summary.converged) << r.summary.reason << ": " << r.summary.message;
       EXPECT_LT(r.summary.final_translation_error_m, 1e-4);
@@ -141,7 +141,7 @@ TEST(HostSetup, SensorOnACameraCarriedByTheControlledOneIsAccepted) {
 
 host::RunResult run(const scene::Scene& scene) {
   const loader::PluginRegistry registry = host::registry_for(scene);
-  host::Simulation sim(scene, host::registry_resolver(registry));
+  host::Simulation sim(scene, registry);
   return sim.run();
 }
 

@@ -134,9 +134,9 @@ TEST(PseudoInverseTall, FallsBackToSvdWhenIllConditionedOrDeficient) {
   // kappa = 1e8: full rank for rel_tol 1e-9 but beyond the fast path's limit.
   const Eigen::Matrix<double, 8, 6> ill = with_condition<8>(rng, 1e8);
   int r = -1;
-  const Eigen::Matrix<double, 6, 8> P = pseudo_inverse_tall(ill, kDefaultRankTolerance, &r);
+  const Eigen::Matrix<double, 6, 8> P = pseudo_inverse_tall(ill, 1e-9, &r);
   EXPECT_EQ(r, 6);
-  EXPECT_TRUE(P == pseudo_inverse(ill));  // the SVD result itself
+  EXPECT_TRUE(P == pseudo_inverse(ill, 1e-9));  // the SVD result itself
 
   // Rank 4.
   const Eigen::Matrix<double, 8, 6> deficient = random_matrix(rng, 8, 4) * random_matrix(rng, 4, 6);

@@ -28,7 +28,7 @@ servosim_fixture(duplicate_a DIR duplicate SOURCES fixtures/duplicate.cpp DEFINE
 servosim_fixture(duplicate_b DIR duplicate SOURCES fixtures/duplicate.cpp DEFINES FIXTURE_VARIANT="b")
 # Plain C plugins, one defect each (see fixtures/raw_plugin.c).
 set(raw_defects c_sensor bad_abi_version bad_struct_size null_descriptor missing_measure unknown_kind bad_name
-    bad_default missing_destroy)
+    bad_default missing_destroy newer_descriptor newer_sensor_table choice_without_choices)
 set(defect 0)
 foreach(name IN LISTS raw_defects)
   servosim_fixture(${name} SOURCES fixtures/raw_plugin.c DEFINES FIXTURE_DEFECT=${defect} FIXTURE_NAME="${name}")
@@ -46,7 +46,7 @@ set(test_defines SERVOSIM_TEST_FIXTURE_DIR="${FIXTURE_DIR}"
 
 # servosim_plugin_test(<name> [loader]): tests/plugins/<name>.cpp
 function(servosim_plugin_test name)
-  servosim_add_test(plugins_${name} ${name}.cpp LIBS servosim_sdk ${ARGN})
+  servosim_add_test(plugins_${name} ${name}.cpp LIBS servosim_testkit ${ARGN})
   target_include_directories(plugins_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(plugins_${name} PRIVATE ${test_defines})
   add_dependencies(plugins_${name} ${SERVOSIM_PLUGIN_FIXTURES})
@@ -66,7 +66,7 @@ servosim_plugin_test(scene_plugins_test servosim_loader servosim_host servosim_s
 # the out-of-tree test's check (servosim_plugin_check --help).
 add_executable(servosim_plugin_check plugin_check_main.cpp)
 target_include_directories(servosim_plugin_check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(servosim_plugin_check PRIVATE servosim_loader)
+target_link_libraries(servosim_plugin_check PRIVATE servosim_loader servosim_testkit)
 servosim_defaults(servosim_plugin_check)
 
 # Only the entry point is exported from a plugin built by servosim_add_plugin().

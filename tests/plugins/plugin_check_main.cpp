@@ -1,5 +1,5 @@
 // servosim_plugin_check: loads plugin libraries through the registry and
-// exercises one with a fake host (tests/plugins/fake_host.hpp). Used by the
+// exercises one with the test kit's fake host (servosim/testkit.hpp). Used by the
 // out-of-tree test; handy by hand too.
 //
 //   servosim_plugin_check [--dir D]... [--list] [--expect NAME [--param k=v]... [--expect-s a,b,...]]
@@ -16,7 +16,6 @@
 #include <string>
 #include <vector>
 
-#include "fake_host.hpp"
 #include "servosim/abi_names.hpp"
 #include "servosim/loader/param_validation.hpp"
 #include "servosim/loader/plugin_error.hpp"
@@ -24,6 +23,7 @@
 #include "servosim/loader/plugin_list.hpp"
 #include "servosim/loader/plugin_registry.hpp"
 #include "servosim/sdk_params.hpp"
+#include "servosim/testkit.hpp"
 
 namespace {
 
@@ -35,22 +35,19 @@ int usage() {
   return 2;
 }
 
-void setup_world(test::FakeHost& host) {
+void setup_world(testkit::FakeHost& host) {
   host.time = 0.0;
-  host.frames_current["camera"] = Pose::Identity();
+  host.current["camera"] = Pose::Identity();
   Pose desired = Pose::Identity();
   desired.translation() = Vector3(0.05, 0.0, 0.0);
-  host.frames_desired["camera"] = desired;
+  host.desired["camera"] = desired;
   Pose wMt = Pose::Identity();
   wMt.translation() = Vector3(0.0, 0.0, 1.0);
-  host.frames_current["target"] = wMt;
-  host.frames_desired["target"] = wMt;
-  test::FakeHost::Geometry square;
-  square.body = "target";
-  square.xyz = {-0.1, -0.1, 0, 0.1, -0.1, 0, 0.1, 0.1, 0, -0.1, 0.1, 0};
-  host.targets["square"] = square;
-  host.cameras_true["camera"] = servosim_camera_model{800, 800, 320, 240, 640, 480};
-  host.cameras_model["camera"] = host.cameras_true["camera"];
+  host.place("target", wMt);
+  host.set_target("square", SERVOSIM_GEOMETRY_POINTS,
+                  {Vector3(-0.1, -0.1, 0), Vector3(0.1, -0.1, 0), Vector3(0.1, 0.1, 0), Vector3(-0.1, 0.1, 0)}, 0.0,
+                  "target");
+  host.set_camera("camera", sdk::CameraModel{800, 800, 320, 240, 640, 480});
 }
 
 std::string row(const double* v, int n) {
@@ -61,15 +58,25 @@ std::string row(const double* v, int n) {
 
 int check_sensor(const loader::PluginInstance& sensor, const std::vector<double>* expect_s) {
   const int k = sensor.dimension();
-  const auto names = sensor.feature_names();
+  const auto rows = sensor.feature_rows();
   std::cout << "dimension: " << k << "\nfeatures:";
-  for (const auto& n : names) std::cout << " " << n;
+  for (const auto& r : rows) std::cout << " " << r.name;
   std::cout << "\n";
   std::vector<double> s(k), L(6 * k), L_true(6 * k);
   std::vector<uint8_t> valid(k);
   for (int32_t at : {SERVOSIM_AT_CURRENT, SERVOSIM_AT_DESIRED}) {
-    servosim_sensor_output out{k, s.data(), L.data(), L_true.data(), valid.data()};
-    sensor.check(sensor.measure(at, out), at == SERVOSIM_AT_CURRENT ? "measure(current)" : "measure(desired)");
+    servosim_sensor_output out{};
+    out.struct_size = sizeof out;
+    out.k = k;
+    out.s = s.data();
+    out.L_hat = L.data();
+    out.L_true = L_true.data();
+    out.valid = valid.data();
+    servosim_measure_request request{};
+    request.struct_size = sizeof request;
+    request.at = at;
+    request.purpose = at == SERVOSIM_AT_DESIRED ? SERVOSIM_FOR_S_STAR : SERVOSIM_FOR_S;
+    sensor.check(sensor.measure(request, out), at == SERVOSIM_AT_CURRENT ? "measure(current)" : "measure(desired)");
     std::cout << (at == SERVOSIM_AT_CURRENT ? "s:  " : "s*: ") << row(s.data(), k) << "\n";
     for (int i = 0; i < k; ++i) std::cout << "  L_hat[" << i << "]: " << row(&L[6 * i], 6) << "\n";
     if (at == SERVOSIM_AT_CURRENT && expect_s) {
@@ -95,6 +102,7 @@ int check_controller(const loader::PluginInstance& controller) {
   const uint8_t valid[k] = {1, 1};
   const double v0[6] = {0, 0, 0, 0, 0, 0};
   servosim_controller_input in{};
+  in.struct_size = sizeof in;
   in.k = k;
   in.s = s;
   in.s_star = s_star;
@@ -105,9 +113,10 @@ int check_controller(const loader::PluginInstance& controller) {
   in.lambda = 0.5;
   in.dt = 0.04;
   in.v_applied = v0;
-  double C[6 * k];
+  double D[6 * k];
   servosim_controller_output out{};
-  out.C = C;
+  out.struct_size = sizeof out;
+  out.D = D;
   controller.check(controller.compute(in, out), "compute");
   std::cout << "v: " << row(out.v, 6) << "\ncompute: ok\n";
   return 0;
@@ -156,9 +165,9 @@ int main(int argc, char** argv) {
     std::cout << loader::format_plugin(plugin);
     const loader::ParamSet set =
         loader::validate_params(plugin, params, loader::ParamOwner{"check", "plugin '" + expect + "'", {}});
-    test::FakeHost host;
+    testkit::FakeHost host;
     setup_world(host);
-    const loader::PluginInstance instance(plugin, host.get(), "check", set);
+    const loader::PluginInstance instance(plugin, host.table(), "check", set);
     const int rc = plugin.kind == SERVOSIM_KIND_SENSOR ? check_sensor(instance, has_expect_s ? &expect_s : nullptr)
                                                        : check_controller(instance);
     for (const auto& line : host.logs) std::cout << "log " << line << "\n";

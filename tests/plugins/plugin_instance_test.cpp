@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "fake_host.hpp"
 #include "fixtures.hpp"
 #include "servosim/abi_names.hpp"
 #include "servosim/loader/plugin_error.hpp"
+#include "servosim/testkit.hpp"
 
 namespace servosim::loader {
 namespace {
@@ -25,7 +25,7 @@ class PluginInstanceTest : public ::testing::Test {
   PluginInstanceTest()
       : registry_({fixture_dir("good_sensor"), fixture_dir("good_controller"), fixture_dir("throwing_sensor"),
                    fixture_dir("failing_create"), fixture_dir("c_sensor")}) {
-    host_.targets["square"] = test::FakeHost::Geometry{SERVOSIM_GEOMETRY_POINTS, {0, 0, 1}, 0.0, "world"};
+    host_.set_target("square", SERVOSIM_GEOMETRY_POINTS, {Vector3(0, 0, 1)});
     host_.time = 10.0;
   }
 
@@ -35,7 +35,7 @@ class PluginInstanceTest : public ::testing::Test {
 
   std::string create_error(const std::string& plugin, const ParamSet& set) {
     try {
-      PluginInstance(registry_.get(plugin), host_.get(), "i0", set);
+      PluginInstance(registry_.get(plugin), host_.table(), "i0", set);
     } catch (const PluginError& e) {
       return e.what();
     }
@@ -44,33 +44,61 @@ class PluginInstanceTest : public ::testing::Test {
   }
 
   PluginRegistry registry_;
-  test::FakeHost host_;
+  testkit::FakeHost host_;
 };
 
 // Host-owned buffers for one measurement.
 struct Buffers {
   explicit Buffers(int k, bool with_L_true = true)
       : s(k, -1.0), L(6 * k, -1.0), L_true(6 * k, -1.0), valid(k, 7) {
-    raw = servosim_sensor_output{k, s.data(), L.data(), with_L_true ? L_true.data() : nullptr, valid.data()};
+    raw = servosim_sensor_output{};
+    raw.struct_size = sizeof raw;
+    raw.k = k;
+    raw.s = s.data();
+    raw.L_hat = L.data();
+    raw.L_true = with_L_true ? L_true.data() : nullptr;
+    raw.valid = valid.data();
   }
   std::vector<double> s, L, L_true;
   std::vector<uint8_t> valid;
   servosim_sensor_output raw;
 };
 
+// A request to measure s at `at` (or s* with for_s_star).
+servosim_measure_request at(int32_t where, bool for_s_star = false) {
+  servosim_measure_request r{};
+  r.struct_size = sizeof r;
+  r.at = where;
+  r.purpose = for_s_star ? SERVOSIM_FOR_S_STAR : SERVOSIM_FOR_S;
+  r.iteration = 3;
+  return r;
+}
+
+std::vector<std::string> names(const PluginInstance& sensor) {
+  std::vector<std::string> out;
+  for (const FeatureRow& r : sensor.feature_rows()) out.push_back(r.name);
+  return out;
+}
+
+std::vector<double> periods(const PluginInstance& sensor) {
+  std::vector<double> out;
+  for (const FeatureRow& r : sensor.feature_rows()) out.push_back(r.period);
+  return out;
+}
+
 TEST_F(PluginInstanceTest, SensorMeasuresIntoRowMajorBuffers) {
-  const PluginInstance sensor(registry_.get("good_sensor"), host_.get(), "points",
+  const PluginInstance sensor(registry_.get("good_sensor"), host_.table(), "points",
                               params("good_sensor", {{"target", "square", {}}, {"count", "3", {}},
                                                      {"enabled", "false", {}}, {"gain", "2", {}}}));
   EXPECT_EQ(sensor.name(), "points");
   EXPECT_EQ(sensor.plugin_name(), "good_sensor");
   EXPECT_EQ(sensor.kind(), SERVOSIM_KIND_SENSOR);
   EXPECT_EQ(sensor.dimension(), 3);
-  EXPECT_EQ(sensor.feature_names(), (std::vector<std::string>{"f0", "f1", "f2"}));
-  EXPECT_EQ(sensor.feature_periods(), (std::vector<double>{6.283185307179586, 0.0, 0.0}));
+  EXPECT_EQ(names(sensor), (std::vector<std::string>{"f0", "f1", "f2"}));
+  EXPECT_EQ(periods(sensor), (std::vector<double>{6.283185307179586, 0.0, 0.0}));
 
   Buffers b(3);
-  ASSERT_EQ(sensor.measure(SERVOSIM_AT_CURRENT, b.raw), SERVOSIM_OK) << sensor.last_error();
+  ASSERT_EQ(sensor.measure(at(SERVOSIM_AT_CURRENT), b.raw), SERVOSIM_OK) << sensor.last_error();
   EXPECT_EQ(b.s, (std::vector<double>{12.0, 14.0, 16.0}));  // gain (i + 1) + time
   // Row i = (i + 1) e_i, row-major; the SDK zeroed the rest.
   const std::vector<double> L = {1, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0};
@@ -82,22 +110,22 @@ TEST_F(PluginInstanceTest, SensorMeasuresIntoRowMajorBuffers) {
   EXPECT_EQ(b.L_true[7], 4.0);
   EXPECT_EQ(b.valid, (std::vector<uint8_t>{1, 1, 0}));  // the SDK set 1, the sensor cleared the last
 
-  ASSERT_EQ(sensor.measure(SERVOSIM_AT_DESIRED, b.raw), SERVOSIM_OK);
+  ASSERT_EQ(sensor.measure(at(SERVOSIM_AT_DESIRED, true), b.raw), SERVOSIM_OK);
   EXPECT_EQ(b.s, (std::vector<double>{-1.0, -2.0, -3.0}));
 
   Buffers no_true(3, false);  // L_true is optional
-  EXPECT_EQ(sensor.measure(SERVOSIM_AT_CURRENT, no_true.raw), SERVOSIM_OK);
+  EXPECT_EQ(sensor.measure(at(SERVOSIM_AT_CURRENT), no_true.raw), SERVOSIM_OK);
 
   Buffers wrong(2);
-  EXPECT_EQ(sensor.measure(SERVOSIM_AT_CURRENT, wrong.raw), SERVOSIM_ERROR);
+  EXPECT_EQ(sensor.measure(at(SERVOSIM_AT_CURRENT), wrong.raw), SERVOSIM_ERROR);
   EXPECT_EQ(sensor.last_error(), "measure: the host's buffers hold k = 2 rows, the sensor's dimension is 3");
-  EXPECT_EQ(sensor.measure(7, b.raw), SERVOSIM_ERROR);
+  EXPECT_EQ(sensor.measure(at(7), b.raw), SERVOSIM_ERROR);
   EXPECT_EQ(sensor.last_error(), "measure: unknown 'at' 7");
 }
 
 TEST_F(PluginInstanceTest, DestroyRunsAtScopeExitAndAfterMoves) {
   {
-    PluginInstance a(registry_.get("good_sensor"), host_.get(), "a", params("good_sensor", {{"target", "square", {}}}));
+    PluginInstance a(registry_.get("good_sensor"), host_.table(), "a", params("good_sensor", {{"target", "square", {}}}));
     ASSERT_EQ(host_.logs.size(), 1u);
     EXPECT_EQ(host_.logs[0], "1:created a label=f offsets=2 names=0");
     PluginInstance b = std::move(a);
@@ -112,44 +140,46 @@ TEST_F(PluginInstanceTest, InstanceKeepsItsLibraryLoaded) {
   std::optional<PluginInstance> sensor;
   {
     const PluginRegistry own({fixture_dir("c_sensor")});
-    sensor.emplace(own.get("c_sensor"), host_.get(), "c",
+    sensor.emplace(own.get("c_sensor"), host_.table(), "c",
                    validate_params(own.get("c_sensor"), {{"value", "3.5", {}}}, ParamOwner{"s", "", {}}));
   }  // the registry is gone; the code must still be mapped
   Buffers b(1);
-  ASSERT_EQ(sensor->measure(SERVOSIM_AT_CURRENT, b.raw), SERVOSIM_OK);
+  ASSERT_EQ(sensor->measure(at(SERVOSIM_AT_CURRENT), b.raw), SERVOSIM_OK);
   EXPECT_EQ(b.s[0], 3.5);
   EXPECT_EQ(b.L, (std::vector<double>{0, 1, 2, 3, 4, 5}));
-  EXPECT_EQ(sensor->feature_names(), std::vector<std::string>{"c0"});
-  EXPECT_EQ(sensor->feature_periods(), std::vector<double>{0.0});  // a C plugin without feature_period()
+  EXPECT_EQ(names(*sensor), std::vector<std::string>{"c0"});
+  EXPECT_EQ(periods(*sensor), std::vector<double>{0.0});  // a C plugin without feature_period()
 }
 
 TEST_F(PluginInstanceTest, ControllerComputesWithEigenViews) {
-  const PluginInstance controller(registry_.get("good_controller"), host_.get(), "ctl",
+  const PluginInstance controller(registry_.get("good_controller"), host_.table(), "ctl",
                                   params("good_controller", {{"scale", "2", {}}}));
   const double s[2] = {0.3, -0.1}, e[2] = {1.0, -1.0};
   double L[12];
   for (int i = 0; i < 12; ++i) L[i] = i + 1.0;  // rows (1..6), (7..12)
   const uint8_t valid[2] = {1, 1};
   servosim_controller_input in{};
+  in.struct_size = sizeof in;
   in.k = 2;
   in.s = in.s_star = s;
   in.e = e;
   in.L_hat = in.L_star = L;
   in.valid = valid;
   in.lambda = 0.5;
-  double C[12] = {};
+  double D[12] = {};
   servosim_controller_output out{};
-  out.C = C;
+  out.struct_size = sizeof out;
+  out.D = D;
   ASSERT_EQ(controller.compute(in, out), SERVOSIM_OK) << controller.last_error();
   // v = -lambda scale L^T e = -(row0 - row1) = (6, 6, 6, 6, 6, 6)
   for (double v : out.v) EXPECT_EQ(v, 6.0);
-  EXPECT_EQ(out.has_C, 1);
-  EXPECT_EQ(C[0], 1.0);  // C = L^T, 6 x 2 row-major: C(0,0) = L(0,0), C(0,1) = L(1,0)
-  EXPECT_EQ(C[1], 7.0);
-  EXPECT_EQ(C[11], 12.0);
+  EXPECT_EQ(out.has_D, 1);
+  EXPECT_EQ(D[0], 1.0);  // D = L^T, 6 x 2 row-major: D(0,0) = L(0,0), D(0,1) = L(1,0)
+  EXPECT_EQ(D[1], 7.0);
+  EXPECT_EQ(D[11], 12.0);
 
   Buffers b(1);
-  EXPECT_THROW(controller.measure(SERVOSIM_AT_CURRENT, b.raw), std::logic_error);
+  EXPECT_THROW(controller.measure(at(SERVOSIM_AT_CURRENT), b.raw), std::logic_error);
 }
 
 struct ThrowCase {
@@ -162,10 +192,10 @@ class Throwing : public PluginInstanceTest, public ::testing::WithParamInterface
 
 TEST_P(Throwing, ExceptionsBecomeAStatusAndAMessage) {
   const ThrowCase c = GetParam();
-  const PluginInstance sensor(registry_.get("throwing_sensor"), host_.get(), "t",
+  const PluginInstance sensor(registry_.get("throwing_sensor"), host_.table(), "t",
                               params("throwing_sensor", {{"mode", c.mode, {}}}));
   Buffers b(1);
-  const servosim_status status = sensor.measure(SERVOSIM_AT_CURRENT, b.raw);
+  const servosim_status status = sensor.measure(at(SERVOSIM_AT_CURRENT), b.raw);
   EXPECT_EQ(status, c.status);
   EXPECT_TRUE(contains(sensor.last_error(), c.message)) << sensor.last_error();
   if (status != SERVOSIM_OK) {
@@ -182,7 +212,8 @@ TEST_P(Throwing, ExceptionsBecomeAStatusAndAMessage) {
 INSTANTIATE_TEST_SUITE_P(
     Modes, Throwing,
     ::testing::Values(ThrowCase{"runtime", SERVOSIM_ERROR, "boom in measure"},
-                      ThrowCase{"invalid", SERVOSIM_BAD_PARAMETER, "depth Z must be > 0 (got -1)"},
+                      // std::invalid_argument means a bad parameter only in create(): here a plain error.
+                      ThrowCase{"invalid", SERVOSIM_ERROR, "depth Z must be > 0 (got -1)"},
                       ThrowCase{"lost", SERVOSIM_FEATURE_LOST, "the target left the image"},
                       ThrowCase{"singular", SERVOSIM_SINGULAR, "a singular sensor"},
                       ThrowCase{"int", SERVOSIM_ERROR, "unknown exception (not derived from std::exception)"},
@@ -191,27 +222,29 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& param_info) { return std::string(param_info.param.mode); });
 
 TEST_F(PluginInstanceTest, FailingDimensionAndNameThrowPluginErrors) {
-  const PluginInstance dim(registry_.get("throwing_sensor"), host_.get(), "d",
+  const PluginInstance dim(registry_.get("throwing_sensor"), host_.table(), "d",
                            params("throwing_sensor", {{"mode", "dimension", {}}}));
-  EXPECT_EQ(dim.descriptor().sensor.dimension(dim.self()), -1);
+  EXPECT_EQ(dim.descriptor().sensor->dimension(dim.self()), -1);
   try {
     dim.dimension();
     FAIL();
   } catch (const PluginError& e) {
     EXPECT_EQ(std::string(e.what()), "plugin 'throwing_sensor', instance 'd': dimension() failed (ERROR): boom in dimension");
   }
-  const PluginInstance name(registry_.get("throwing_sensor"), host_.get(), "n",
+  const PluginInstance name(registry_.get("throwing_sensor"), host_.table(), "n",
                             params("throwing_sensor", {{"mode", "name", {}}}));
-  EXPECT_EQ(name.descriptor().sensor.feature_name(name.self(), 0), nullptr);
-  EXPECT_EQ(name.descriptor().sensor.feature_name(name.self(), 5), nullptr);
-  EXPECT_EQ(name.last_error(), "feature_name: row 5 out of range [0, 1)");
-  EXPECT_THROW(name.feature_names(), PluginError);
+  servosim_feature_info info{};
+  info.struct_size = sizeof info;
+  EXPECT_EQ(name.descriptor().sensor->feature_info(name.self(), 0, &info), SERVOSIM_ERROR);
+  EXPECT_EQ(name.descriptor().sensor->feature_info(name.self(), 5, &info), SERVOSIM_ERROR);
+  EXPECT_EQ(name.last_error(), "feature_info: row 5 out of range [0, 1)");
+  EXPECT_THROW(name.feature_rows(), PluginError);
 
-  const PluginInstance period(registry_.get("throwing_sensor"), host_.get(), "p",
+  const PluginInstance period(registry_.get("throwing_sensor"), host_.table(), "p",
                               params("throwing_sensor", {{"mode", "period", {}}}));
-  EXPECT_TRUE(std::isnan(period.descriptor().sensor.feature_period(period.self(), 0)));
-  EXPECT_EQ(period.last_error(), "feature_period(0) returned -1.000000, expected a finite value >= 0");
-  EXPECT_THROW(period.feature_periods(), PluginError);
+  EXPECT_EQ(period.descriptor().sensor->feature_info(period.self(), 0, &info), SERVOSIM_ERROR);
+  EXPECT_EQ(period.last_error(), "feature_info(0): period -1.000000, expected a finite value >= 0");
+  EXPECT_THROW(period.feature_rows(), PluginError);
 }
 
 TEST_F(PluginInstanceTest, FailedCreateCarriesThePluginsMessage) {
@@ -224,7 +257,8 @@ TEST_F(PluginInstanceTest, FailedCreateCarriesThePluginsMessage) {
                        "(ERROR): failing_create: out of luck"));
   // A host service failing during create().
   EXPECT_TRUE(contains(create_error("good_sensor", params("good_sensor", {{"target", "nowhere", {}}})),
-                       "host service target_geometry('nowhere') failed (ERROR)"));
+                       "(BAD_PARAMETER): plugin 'good_sensor', instance 'i0': host service "
+                       "target_geometry('nowhere') failed (BAD_PARAMETER)"));
 }
 
 TEST_F(PluginInstanceTest, TheSdkChecksParametersItselfToo) {
@@ -251,7 +285,7 @@ TEST_F(PluginInstanceTest, TheSdkChecksParametersItselfToo) {
 TEST_F(PluginInstanceTest, HostOfAnotherAbiIsRefusedByThePlugin) {
   host_.raw().abi_version = SERVOSIM_ABI_VERSION + 1;
   EXPECT_TRUE(contains(create_error("good_controller", params("good_controller", {})),
-                       "plugin 'good_controller': host ABI version 2, the plugin was built for 1"));
+                       "plugin 'good_controller': host ABI version 3, the plugin was built for 2"));
   EXPECT_TRUE(contains(create_error("good_controller", params("good_controller", {})), "(ERROR)"));
 }
 

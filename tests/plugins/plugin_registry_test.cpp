@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fixtures.hpp"
+#include "servosim/loader/abi_struct.hpp"
 #include "servosim/loader/plugin_error.hpp"
 
 namespace servosim::loader {
@@ -97,12 +98,15 @@ INSTANTIATE_TEST_SUITE_P(
     Fixtures, Refusals,
     ::testing::Values(
         RefusalCase{"no_entry_point", "no entry point 'servosim_plugin_entry'"},
-        RefusalCase{"bad_abi_version", "ABI version 99, the host's is 1"},
-        RefusalCase{"bad_struct_size", "descriptor struct_size"},
+        RefusalCase{"bad_abi_version", "ABI version 99, the host's is 2"},
+        RefusalCase{"bad_struct_size", "smaller than ABI revision 2.0's"},
+        RefusalCase{"newer_descriptor", "the plugin was built against a newer plugin_abi.h (update servosim)"},
+        RefusalCase{"newer_sensor_table", "sensor table of "},
         RefusalCase{"null_descriptor", "the entry point returned no descriptor"},
         RefusalCase{"missing_measure", "sensor without measure()"},
         RefusalCase{"unknown_kind", "unknown kind 7"},
-        RefusalCase{"bad_default", "parameter 0 'value': default 'abc' is not a number"},
+        RefusalCase{"bad_default", "parameter 0 'value': default: expected a number, got 'abc'"},
+        RefusalCase{"choice_without_choices", "parameter 0 'value': a choice parameter without choices"},
         RefusalCase{"missing_destroy", "missing destroy()"}),
     [](const auto& param_info) { return std::string(param_info.param.fixture); });
 
@@ -113,12 +117,68 @@ TEST(PluginRegistry, RefusesAnInvalidName) {
   EXPECT_TRUE(contains(get_error(registry, "bad_name"), "invalid plugin name"));  // by file name
 }
 
-TEST(PluginRegistry, StructSizeMessageGivesBothSizes) {
-  const PluginRegistry registry({fixture_dir("bad_struct_size")});
-  ASSERT_EQ(registry.refusals().size(), 1u);
-  const std::string expected = "descriptor struct_size " + std::to_string(sizeof(servosim_plugin) - 8) +
-                               " bytes, the host's is " + std::to_string(sizeof(servosim_plugin));
-  EXPECT_TRUE(contains(registry.refusals()[0].reason, expected)) << registry.refusals()[0].reason;
+TEST(PluginRegistry, StructSizeMessagesGiveBothSizes) {
+  const PluginRegistry small({fixture_dir("bad_struct_size")});
+  ASSERT_EQ(small.refusals().size(), 1u);
+  EXPECT_TRUE(contains(small.refusals()[0].reason,
+                       "descriptor of " + std::to_string(sizeof(servosim_plugin) - 8) +
+                           " bytes, smaller than ABI revision 2.0's " + std::to_string(SERVOSIM_PLUGIN_SIZE_2_0)))
+      << small.refusals()[0].reason;
+  const PluginRegistry large({fixture_dir("newer_descriptor")});
+  ASSERT_EQ(large.refusals().size(), 1u);
+  EXPECT_TRUE(contains(large.refusals()[0].reason,
+                       "descriptor of " + std::to_string(sizeof(servosim_plugin) + 8) +
+                           " bytes, larger than this servosim's " + std::to_string(sizeof(servosim_plugin))))
+      << large.refusals()[0].reason;
+}
+
+// The size rule of plugin_abi.h on a struct of this test's own, as a later
+// revision would grow one: revision "2.0" has a and b, "2.1" appends c. A
+// 2.0 writer's struct is read by a 2.1 reader with c zero; a 2.1 writer's by
+// a 2.0 reader is refused.
+struct Rev21 {
+  uint32_t struct_size;
+  int32_t a;
+  double b;
+  const char* c;  // added in "2.1": absent (NULL) when an older writer made the struct
+};
+struct Rev20 {
+  uint32_t struct_size;
+  int32_t a;
+  double b;
+};
+constexpr std::size_t kRev20Size = SERVOSIM_FIELD_END(Rev21, b);
+
+TEST(AbiSizeRule, AnOlderRevisionIsReadWithItsNewFieldsZero) {
+  static_assert(sizeof(Rev20) == kRev20Size, "the older struct is the newer one's prefix");
+  const Rev20 old{static_cast<uint32_t>(sizeof(Rev20)), 7, 2.5};
+  Rev21 read{};
+  read.c = "garbage";
+  EXPECT_EQ(accept_struct(reinterpret_cast<const Rev21*>(&old), kRev20Size, read, "thing"), "");
+  EXPECT_EQ(read.a, 7);
+  EXPECT_EQ(read.b, 2.5);
+  EXPECT_EQ(read.c, nullptr);
+  EXPECT_TRUE(SERVOSIM_HAS_FIELD(&read, Rev21, b));
+  EXPECT_FALSE(SERVOSIM_HAS_FIELD(&read, Rev21, c));
+
+  const Rev21 same{static_cast<uint32_t>(sizeof(Rev21)), 1, 0.5, "c"};
+  EXPECT_EQ(accept_struct(&same, kRev20Size, read, "thing"), "");
+  EXPECT_STREQ(read.c, "c");
+  EXPECT_TRUE(SERVOSIM_HAS_FIELD(&read, Rev21, c));
+}
+
+TEST(AbiSizeRule, ANewerOrTruncatedStructIsRefused) {
+  const Rev21 newer{static_cast<uint32_t>(sizeof(Rev21)), 1, 0.5, "c"};
+  Rev20 reader{};
+  const std::string why = accept_struct(reinterpret_cast<const Rev20*>(&newer), kRev20Size, reader, "thing");
+  EXPECT_TRUE(contains(why, "thing of " + std::to_string(sizeof(Rev21)) + " bytes, larger than this servosim's " +
+                                std::to_string(sizeof(Rev20))))
+      << why;
+  EXPECT_EQ(reader.a, 0);  // nothing copied
+  const Rev21 truncated{8, 1, 0.5, nullptr};
+  Rev21 r{};
+  EXPECT_TRUE(contains(accept_struct(&truncated, kRev20Size, r, "thing"), "smaller than ABI revision 2.0's"));
+  EXPECT_TRUE(contains(accept_struct(static_cast<const Rev21*>(nullptr), kRev20Size, r, "thing"), "thing is NULL"));
 }
 
 TEST(PluginRegistry, DuplicateNameKeepsTheFirstAndNamesBothFiles) {
@@ -246,15 +306,64 @@ TEST_F(PluginPath, RelativeEntriesAreMadeAbsolute) {
   EXPECT_EQ(path[0], (std::filesystem::current_path() / "relative/dir").string());
 }
 
-TEST(CheckDescriptor, NullAndWrongVersionsAreNamed) {
-  EXPECT_EQ(check_descriptor(nullptr), "the entry point returned no descriptor (NULL)");
+TEST(ReadDescriptor, NullAndWrongVersionsAreNamed) {
+  PluginCode code;
+  EXPECT_EQ(read_descriptor(nullptr, code), "the entry point returned no descriptor (NULL)");
   servosim_plugin d{};
   d.struct_size = sizeof(servosim_plugin);
   d.abi_version = SERVOSIM_ABI_VERSION;
-  const std::string all = check_descriptor(&d);
+  const std::string all = read_descriptor(&d, code);
   for (const char* part : {"invalid plugin name NULL", "unknown kind 0", "no version", "missing create()",
                            "missing destroy()", "missing last_error()"})
     EXPECT_TRUE(contains(all, part)) << all;
+  d.kind = SERVOSIM_KIND_SENSOR;
+  EXPECT_TRUE(contains(read_descriptor(&d, code), "sensor table is NULL"));
+}
+
+// Declarations the host refuses before any scene uses them.
+TEST(ReadDescriptor, ParameterSpecsAreChecked) {
+  const auto problems = [](servosim_param_spec spec) {
+    servosim_plugin d{};
+    d.struct_size = sizeof d;
+    d.abi_version = SERVOSIM_ABI_VERSION;
+    PluginCode code;
+    d.params = &spec;
+    d.param_count = 1;
+    return read_descriptor(&d, code);
+  };
+  servosim_param_spec base{};
+  base.struct_size = sizeof base;
+  base.type = SERVOSIM_PARAM_NUMBER;
+  base.name = "gain";
+  base.default_value = "1";
+  EXPECT_FALSE(contains(problems(base), "parameter 0"));
+  servosim_param_spec s = base;
+  s.flags = SERVOSIM_PARAM_HAS_MIN;
+  s.min_value = 2.0;
+  EXPECT_TRUE(contains(problems(s), "parameter 0 'gain': default: expected a number >= 2, got '1'"));
+  s = base;
+  s.flags = SERVOSIM_PARAM_HAS_MIN | SERVOSIM_PARAM_HAS_MAX;
+  s.min_value = 1.0;
+  s.max_value = 0.0;
+  EXPECT_TRUE(contains(problems(s), "min 1 > max 0"));
+  s = base;
+  s.type = SERVOSIM_PARAM_CHOICE;
+  s.choices = "a|b|a";
+  s.default_value = "a";
+  EXPECT_TRUE(contains(problems(s), "choice 'a' is declared twice"));
+  s.choices = "a|b";
+  s.default_value = "c";
+  EXPECT_TRUE(contains(problems(s), "default: expected one of: a, b, got 'c'"));
+  s = base;
+  s.min_items = 2;
+  EXPECT_TRUE(contains(problems(s), "a list length on a number parameter"));
+  s = base;
+  s.type = SERVOSIM_PARAM_STRING;
+  s.flags = SERVOSIM_PARAM_HAS_MAX;
+  EXPECT_TRUE(contains(problems(s), "bounds on a string parameter"));
+  s = base;
+  s.struct_size = 8;
+  EXPECT_TRUE(contains(problems(s), "parameter 0 spec of 8 bytes, smaller than ABI revision 2.0's"));
 }
 
 }  // namespace

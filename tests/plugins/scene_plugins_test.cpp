@@ -13,7 +13,7 @@
 #include <string>
 
 #include "fixtures.hpp"
-#include "servosim/host/plugin_resolver.hpp"
+#include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/scene/scene_loader.hpp"
 
@@ -85,7 +85,7 @@ std::string setup_error(const std::string& file) {
   const scene::Scene scene = scene::load_scene(file);
   const loader::PluginRegistry registry = host::registry_for(scene);
   try {
-    host::Simulation sim(scene, host::registry_resolver(registry));
+    host::Simulation sim(scene, registry);
   } catch (const host::SetupError& e) {
     return e.what();
   }

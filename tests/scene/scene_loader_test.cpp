@@ -270,7 +270,7 @@ TEST(SceneLoader, FullSceneLoadsWithTheRightValues) {
 
   EXPECT_EQ(s.timing.control_period, 0.1);
   EXPECT_EQ(s.timing.physics_step, 0.001);
-  EXPECT_EQ(s.timing.physics_steps_per_control, 100);  // 0.1 / 0.001 is 99.99999999999999 in doubles
+  EXPECT_EQ(s.timing.physics_steps_per_control(), 100);  // 0.1 / 0.001 is 99.99999999999999 in doubles
   EXPECT_EQ(s.stop.error_norm, 1e-5);
   EXPECT_EQ(s.stop.max_iterations, 500);
   EXPECT_EQ(s.stop.max_time, 20.0);
@@ -314,7 +314,7 @@ TEST(SceneLoader, MinimalSceneTakesTheDocumentedDefaults) {
   EXPECT_EQ(s.seed, 0u);
   EXPECT_EQ(s.timing.control_period, 0.04);
   EXPECT_EQ(s.timing.physics_step, 0.001);
-  EXPECT_EQ(s.timing.physics_steps_per_control, 40);
+  EXPECT_EQ(s.timing.physics_steps_per_control(), 40);
   EXPECT_EQ(s.stop.error_norm, 1e-6);
   EXPECT_EQ(s.stop.max_iterations, 3000);
   EXPECT_EQ(s.stop.max_time, 1e9);
@@ -652,7 +652,7 @@ TEST(SceneLoader, PhysicsStepDividesWithinRelativeTolerance) {
   std::string text = kMinimal;
   text += "timing: {control_period: 0.3, physics_step: 0.1}\n";  // 0.3 / 0.1 = 2.9999999999999996
   const Scene s = load_scene_from_string(text, "t.yaml");
-  EXPECT_EQ(s.timing.physics_steps_per_control, 3);
+  EXPECT_EQ(s.timing.physics_steps_per_control(), 3);
 }
 
 TEST(SceneLoader, ResultsKeepFileOrder) {

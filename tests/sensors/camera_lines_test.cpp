@@ -258,8 +258,8 @@ TEST(CameraLinesPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "nowhere"}}, "camera_lines: parameter 'target': no target 'nowhere'"},
       {{{"target", "dot"}}, "camera_lines: target 'dot': segment 0 has two equal end points"},
       {{{"depth", "current"}}, "missing required parameter 'target'"},
-      {{{"target", "edges"}, {"depth", "far"}}, "parameter 'depth': expected current, desired or constant, got 'far'"},
-      {{{"target", "edges"}, {"depth", "constant"}, {"depth_value", "0"}}, "camera_lines: depth_value must be > 0"},
+      {{{"target", "edges"}, {"depth", "far"}}, "expected one of: current, desired, constant, got 'far'"},
+      {{{"target", "edges"}, {"depth", "constant"}, {"depth_value", "0"}}, "parameter 'depth_value' of plugin 'camera_lines': expected a number > 0, got '0'"},
       {{{"target", "edges"}, {"depth_value", "x"}}, "parameter 'depth_value' of plugin 'camera_lines': expected"},
       {{{"target", "edges"}, {"units", "pixels"}}, "unknown parameter 'units'"},
   });

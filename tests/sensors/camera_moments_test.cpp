@@ -387,8 +387,8 @@ TEST(CameraMomentsPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "bent"}}, "camera_moments: target 'bent': vertex or point"},
       {{{"target", "two"}, {"features", "[xg]"}},
        "camera_moments: target 'two' has 2 vertices or points; expected at least 3"},
-      {{{"target", "poly"}, {"depth", "far"}}, "parameter 'depth': expected current, desired or constant, got 'far'"},
-      {{{"target", "poly"}, {"depth", "constant"}, {"depth_value", "-1"}}, "camera_moments: depth_value must be > 0"},
+      {{{"target", "poly"}, {"depth", "far"}}, "expected one of: current, desired, constant, got 'far'"},
+      {{{"target", "poly"}, {"depth", "constant"}, {"depth_value", "-1"}}, "parameter 'depth_value' of plugin 'camera_moments': expected a number > 0, got '-1'"},
       {{{"target", "poly"}, {"units", "pixels"}}, "unknown parameter 'units'"},
   });
 }

@@ -226,8 +226,8 @@ TEST(CameraSpherePlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "flat"}}, "camera_sphere: target 'flat': expected one centre and a radius > 0 (got 0"},
       {{{"target", "nowhere"}}, "camera_sphere: parameter 'target': no target 'nowhere'"},
       {{{"depth", "current"}}, "missing required parameter 'target'"},
-      {{{"target", "ball"}, {"depth", "near"}}, "parameter 'depth': expected current, desired or constant, got 'near'"},
-      {{{"target", "ball"}, {"depth", "constant"}, {"depth_value", "0"}}, "camera_sphere: depth_value must be > 0"},
+      {{{"target", "ball"}, {"depth", "near"}}, "expected one of: current, desired, constant, got 'near'"},
+      {{{"target", "ball"}, {"depth", "constant"}, {"depth_value", "0"}}, "parameter 'depth_value' of plugin 'camera_sphere': expected a number > 0, got '0'"},
       {{{"target", "ball"}, {"radius", "1"}}, "unknown parameter 'radius'"},
   });
 }

@@ -108,7 +108,7 @@ MatrixX expected_L(const std::string& variant, const Geometry& g, double Z_hat) 
 // Each variant on each scene of `stream`, on a fresh host at that scene with
 // model intrinsics `model` (null: the truth): check(variant, scene, host).
 template <typename Check>
-void for_each_variant_and_scene(unsigned stream, const servosim_camera_model* model, Check&& check) {
+void for_each_variant_and_scene(unsigned stream, const sdk::CameraModel* model, Check&& check) {
   const auto all = scenes(stream);
   for (const std::string variant : kVariants) {
     for (std::size_t i = 0; i < all.size(); ++i) {
@@ -273,13 +273,13 @@ TEST(Hybrid2HalfDPlugin, BadParametersAreRefusedWithAMessage) {
   host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
   expect_refused(plugin(), host, {
       {{{"object", "object"}, {"variant", "xy"}},
-       "hybrid_2half_d: parameter 'variant': expected xy_logz_thetau or cstar_t_c_xy_thetauz, got 'xy'"},
+       "parameter 'variant' of plugin 'hybrid_2half_d': expected one of: xy_logz_thetau, cstar_t_c_xy_thetauz, got 'xy'"},
       {{{"object", "object"}, {"depth", "deep"}},
-       "hybrid_2half_d: parameter 'depth': expected current, desired or constant, got 'deep'"},
+       "parameter 'depth' of plugin 'hybrid_2half_d': expected one of: current, desired, constant, got 'deep'"},
       {{{"object", "object"}, {"depth", "constant"}, {"depth_value", "-0.5"}},
-       "hybrid_2half_d: parameter 'depth_value': must be > 0 with depth: constant, got -0.5"},
+       "parameter 'depth_value' of plugin 'hybrid_2half_d': expected a number > 0, got '-0.5'"},
       {{{"object", "object"}, {"point", "[0.1, 0.2]"}},
-       "hybrid_2half_d: parameter 'point': expected 3 numbers [x, y, z], got 2"},
+       "parameter 'point' of plugin 'hybrid_2half_d': expected a list of 3 numbers [a, b, ...], got 2 items"},
       {{{"object", "object"}, {"point", "0.1"}}, "parameter 'point' of plugin 'hybrid_2half_d': expected"},
       {{{"variant", "xy_logz_thetau"}}, "missing required parameter 'object'"},
       {{{"object", "nowhere"}}, "hybrid_2half_d: parameter 'object': no frame 'nowhere'"},

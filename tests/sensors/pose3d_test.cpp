@@ -159,9 +159,9 @@ TEST(Pose3dPlugin, BadParametersAreRefusedWithAMessage) {
   host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
   expect_refused(plugin(), host,
                  {{{{"object", "object"}, {"translation", "x"}},
-                   "pose3d: parameter 'translation': expected c_t_o, cstar_t_c, o_t_c or none, got 'x'"},
+                   "parameter 'translation' of plugin 'pose3d': expected one of: c_t_o, cstar_t_c, o_t_c, none, got 'x'"},
                   {{{"object", "object"}, {"rotation", "thetau"}},
-                   "pose3d: parameter 'rotation': expected cstar_R_c, c_R_cstar or none, got 'thetau'"},
+                   "parameter 'rotation' of plugin 'pose3d': expected one of: cstar_R_c, c_R_cstar, none, got 'thetau'"},
                   {{{"object", "object"}, {"translation", "none"}, {"rotation", "none"}},
                    "pose3d: parameters 'translation' and 'rotation' are both 'none': nothing to measure"},
                   {{{"translation", "c_t_o"}}, "missing required parameter 'object'"},

@@ -1,11 +1,11 @@
-// Drives a built sensor plugin through its C ABI only, as the host does:
-// dlopen the .so, call its entry point, create() an instance over a fake
-// servosim_host whose frame poses and cameras the test chooses, then
-// measure() into host-owned buffers. Nothing of the SDK's C++ layer is used
-// on this side, so the tests see exactly what a host sees.
+// Drives a built sensor plugin through its C ABI only, as the host does,
+// with the installed test kit (servosim/testkit.hpp): dlopen the .so, call
+// its entry point, create() an instance over a fake servosim_host whose frame
+// poses and cameras the test chooses, then measure() into host-owned buffers.
+// Nothing of the SDK's C++ layer is used on this side, so the tests see
+// exactly what a host sees.
 #pragma once
 
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <map>
@@ -20,6 +20,7 @@
 #include "servosim/math/se3.hpp"
 #include "servosim/math/types.hpp"
 #include "servosim/plugin_abi.h"
+#include "servosim/testkit.hpp"
 
 namespace servosim::test {
 
@@ -28,243 +29,59 @@ struct ViewingScene {
   Pose wMo, wMc, wMcd;
 };
 
-// The host services over maps. Frame NULL names `own_frame` (the sensor's
-// camera); camera NULL names the one camera. An unknown frame or target gives
-// SERVOSIM_BAD_PARAMETER, as the real host does.
-class FakeSensorHost {
+// The installed test kit's fake host (servosim/testkit.hpp) with the one
+// camera "camera" (the sensor's own frame) and the one object "object" these
+// tests use: `truth` and `model` are that camera's intrinsics.
+class FakeSensorHost : public testkit::FakeHost {
  public:
-  FakeSensorHost() {
-    host_.struct_size = sizeof(servosim_host);
-    host_.abi_version = SERVOSIM_ABI_VERSION;
-    host_.context = this;
-    host_.time = [](void*) { return 0.0; };
-    host_.log = [](void*, int32_t, const char*) {};
-    host_.frame_pose = &frame_pose;
-    host_.target_geometry = &target_geometry;
-    host_.camera_model = &camera_model;
-    host_.cast_ray = nullptr;
-    current["world"] = desired["world"] = Pose::Identity();
-  }
-  FakeSensorHost(const FakeSensorHost&) = delete;
-  FakeSensorHost& operator=(const FakeSensorHost&) = delete;
-
-  const servosim_host* get() const { return &host_; }
+  FakeSensorHost()
+      : truth(true_cameras["camera"] = sdk::CameraModel{500.0, 500.0, 640.0, 480.0, 1280, 960}),
+        model(model_cameras["camera"] = truth) {}
 
   // The object at wMo (it stays there at the desired configuration), the
   // camera at wMc now and at wMcd at the desired configuration.
   void set_scene(const Pose& wMo, const Pose& wMc, const Pose& wMcd) {
-    current[object] = desired[object] = wMo;
+    place(object, wMo);
     current[own_frame] = wMc;
     desired[own_frame] = wMcd;
   }
   void set_scene(const ViewingScene& scene) { set_scene(scene.wMo, scene.wMc, scene.wMcd); }
 
-  // A target's tagged geometry, as the scene gives it: points in the frame
-  // `body` (segments: 2 points each; sphere: the centre and `radius`).
-  struct Target {
-    int32_t kind = SERVOSIM_GEOMETRY_POINTS;  // servosim_geometry_kind
-    std::vector<Vector3> points;
-    double radius = 0.0;
-    std::string body = "object";
-  };
+  // A target's tagged geometry, its points in the frame `body`.
   void set_target(const std::string& name, int32_t kind, const std::vector<Vector3>& points, double radius = 0.0,
                   const std::string& body = "object") {
-    targets[name] = Target{kind, points, radius, body};
+    testkit::FakeHost::set_target(name, kind, points, radius, body);
   }
 
-  std::string own_frame = "camera";
   std::string object = "object";
-  std::map<std::string, Pose> current, desired;
-  servosim_camera_model truth{500.0, 500.0, 640.0, 480.0, 1280, 960};
-  servosim_camera_model model = truth;
-  // target_geometry() serves these; an unknown name gives SERVOSIM_BAD_PARAMETER.
-  std::map<std::string, Target> targets;
-
- private:
-  static FakeSensorHost& self(void* c) { return *static_cast<FakeSensorHost*>(c); }
-
-  static servosim_status frame_pose(void* c, const char* frame, int32_t at, double out[12]) {
-    FakeSensorHost& h = self(c);
-    const auto& frames = at == SERVOSIM_AT_DESIRED ? h.desired : h.current;
-    const auto it = frames.find(frame ? std::string(frame) : h.own_frame);
-    if (it == frames.end()) return SERVOSIM_BAD_PARAMETER;
-    for (int r = 0; r < 3; ++r) {
-      for (int col = 0; col < 3; ++col) out[4 * r + col] = it->second.linear()(r, col);
-      out[4 * r + 3] = it->second.translation()(r);
-    }
-    return SERVOSIM_OK;
-  }
-
-  static servosim_status target_geometry(void* c, const char* name, servosim_geometry* out) {
-    FakeSensorHost& h = self(c);
-    const auto it = name ? h.targets.find(name) : h.targets.end();
-    if (it == h.targets.end()) return SERVOSIM_BAD_PARAMETER;
-    const Target& t = it->second;
-    h.xyz_.clear();  // valid until the plugin's call returns, as the ABI says
-    for (const Vector3& p : t.points) h.xyz_.insert(h.xyz_.end(), {p.x(), p.y(), p.z()});
-    const int32_t n = static_cast<int32_t>(t.points.size());
-    out->kind = t.kind;
-    out->count = t.kind == SERVOSIM_GEOMETRY_SEGMENTS ? n / 2 : n;
-    out->xyz = h.xyz_.empty() ? nullptr : h.xyz_.data();
-    out->radius = t.radius;
-    out->body = t.body.c_str();
-    return SERVOSIM_OK;
-  }
-
-  static servosim_status camera_model(void* c, const char* camera, int32_t truth, servosim_camera_model* out) {
-    FakeSensorHost& h = self(c);
-    if (camera && std::string(camera) != h.own_frame) return SERVOSIM_BAD_PARAMETER;
-    *out = truth ? h.truth : h.model;
-    return SERVOSIM_OK;
-  }
-
-  servosim_host host_{};
-  std::vector<double> xyz_;
+  sdk::CameraModel& truth;  // true_cameras["camera"]
+  sdk::CameraModel& model;  // model_cameras["camera"]
 };
-
-// A plugin library, loaded once per process (RTLD_LOCAL, as the loader does).
-inline const servosim_plugin& load_sensor_plugin(const char* path) {
-  static std::map<std::string, const servosim_plugin*> loaded;
-  const auto it = loaded.find(path);
-  if (it != loaded.end()) return *it->second;
-  void* handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-  if (!handle) throw std::runtime_error(std::string("dlopen failed: ") + dlerror());
-  void* symbol = dlsym(handle, SERVOSIM_ENTRY_POINT);
-  if (!symbol) throw std::runtime_error(std::string(path) + ": no entry point " + SERVOSIM_ENTRY_POINT);
-  const auto entry = reinterpret_cast<servosim_plugin_entry_fn>(symbol);
-  const servosim_plugin* plugin = entry(SERVOSIM_ABI_VERSION);
-  if (!plugin) throw std::runtime_error(std::string(path) + ": the entry point returned NULL");
-  if (plugin->abi_version != SERVOSIM_ABI_VERSION || plugin->struct_size != sizeof(servosim_plugin))
-    throw std::runtime_error(std::string(path) + ": ABI version or struct size mismatch");
-  if (plugin->kind != SERVOSIM_KIND_SENSOR) throw std::runtime_error(std::string(path) + ": not a sensor plugin");
-  loaded.emplace(path, plugin);
-  return *plugin;
-}
 
 #ifdef SERVOSIM_TEST_PLUGIN
 // The plugin this test executable is built for (servosim_sensor_test() in CMakeLists.txt).
-inline const servosim_plugin& plugin() { return load_sensor_plugin(SERVOSIM_TEST_PLUGIN); }
+inline const servosim_plugin& plugin() { return testkit::load_plugin(SERVOSIM_TEST_PLUGIN); }
 #endif
 
-using Params = std::vector<std::pair<std::string, std::string>>;
+using Params = testkit::Params;
+using CreateResult = testkit::CreateResult;
+using Measurement = testkit::Measurement;
 
-// The result of one create() that failed (or not).
-struct CreateResult {
-  servosim_status status = SERVOSIM_OK;
-  std::string error;
-};
-
-struct Measurement {
-  servosim_status status = SERVOSIM_ERROR;
-  std::string error;
-  VectorX s;
-  MatrixX L_hat, L_true;
-  std::vector<uint8_t> valid;
-
-  bool all_valid() const {
-    for (uint8_t v : valid)
-      if (v != 1) return false;
-    return true;
-  }
-};
-
-// One plugin instance; destroyed with the object.
-class SensorInstance {
+// One plugin instance (the kit's), measured the way these tests ask:
+// measure(at[, want_L_true]); at the desired configuration it measures s*.
+class SensorInstance : public testkit::SensorUnderTest {
  public:
-  SensorInstance(const servosim_plugin& plugin, const FakeSensorHost& host, const Params& params,
-                 const std::string& name = "sensor")
-      : plugin_(plugin) {
-    result_ = create(plugin, host, params, &self_, name);
-    if (result_.status != SERVOSIM_OK) throw std::runtime_error("create failed: " + result_.error);
-  }
-  ~SensorInstance() {
-    if (self_) plugin_.destroy(self_);
-  }
-  SensorInstance(const SensorInstance&) = delete;
-  SensorInstance& operator=(const SensorInstance&) = delete;
-
-  // create() alone: the status and message of a refusal (an accepted instance is destroyed at once).
-  static CreateResult try_create(const servosim_plugin& plugin, const FakeSensorHost& host, const Params& params) {
-    void* self = nullptr;
-    CreateResult r = create(plugin, host, params, &self, "sensor");
-    if (self) plugin.destroy(self);
-    return r;
-  }
-
-  int dimension() const { return plugin_.sensor.dimension(self_); }
-
-  std::vector<std::string> names() const {
-    std::vector<std::string> out;
-    for (int r = 0; r < dimension(); ++r) {
-      const char* n = plugin_.sensor.feature_name(self_, r);
-      out.push_back(n ? n : "(null)");
-    }
-    return out;
-  }
-
-  std::vector<double> periods() const {
-    std::vector<double> out;
-    for (int r = 0; r < dimension(); ++r) out.push_back(plugin_.sensor.feature_period(self_, r));
-    return out;
-  }
-
-  // measure() into fresh buffers, pre-filled with garbage so that an entry
-  // nobody writes (neither the plugin nor its SDK) shows up.
+  using testkit::SensorUnderTest::SensorUnderTest;
   Measurement measure(int32_t at, bool want_L_true = true) const {
-    const int k = dimension();
-    Measurement m;
-    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
-    VectorX s = VectorX::Constant(k, 1e300);
-    RowMajor L_hat = RowMajor::Constant(k, 6, 1e300), L_true = RowMajor::Constant(k, 6, 1e300);
-    m.valid.assign(static_cast<std::size_t>(k), 7);
-    servosim_sensor_output out{k, s.data(), L_hat.data(), want_L_true ? L_true.data() : nullptr, m.valid.data()};
-    m.status = plugin_.sensor.measure(self_, at, &out);
-    if (m.status != SERVOSIM_OK) {
-      const char* e = plugin_.last_error(self_);
-      m.error = e ? e : "";
-    }
-    m.s = s;
-    m.L_hat = L_hat;
-    if (want_L_true) m.L_true = L_true;
-    return m;
+    return testkit::SensorUnderTest::measure(at, at == SERVOSIM_AT_DESIRED, want_L_true);
   }
-
- private:
-  static CreateResult create(const servosim_plugin& plugin, const FakeSensorHost& host, const Params& params,
-                             void** self, const std::string& name) {
-    std::vector<servosim_param> raw;
-    for (const auto& [key, value] : params) raw.push_back({key.c_str(), value.c_str()});
-    char error[1024] = "";
-    CreateResult r;
-    r.status = plugin.create(host.get(), name.c_str(), raw.data(), static_cast<int32_t>(raw.size()), self, error,
-                             sizeof error);
-    r.error = error;
-    return r;
-  }
-
-  const servosim_plugin& plugin_;
-  void* self_ = nullptr;
-  CreateResult result_;
 };
 
 // Central differences of s under motions of the (fake) camera along each twist
-// generator, wMc <- wMc exp(+-h xi_k): the numerical twin of L (STYLE.md rule 5).
+// generator, wMc <- wMc exp(+-h xi_k): the numerical twin of L (STYLE.md rule 5),
+// from the test kit (the same code as `servosim check --jacobian`).
 inline MatrixX camera_motion_interaction(const SensorInstance& sensor, FakeSensorHost& host, double h) {
-  const Pose wMc = host.current.at(host.own_frame);
-  const int k = sensor.dimension();
-  MatrixX L(k, 6);
-  for (int j = 0; j < 6; ++j) {
-    const Vector6 xi = Vector6::Unit(j);
-    host.current[host.own_frame] = wMc * se3_exp(h * xi);
-    const Measurement plus = sensor.measure(SERVOSIM_AT_CURRENT, false);
-    host.current[host.own_frame] = wMc * se3_exp(-h * xi);
-    const Measurement minus = sensor.measure(SERVOSIM_AT_CURRENT, false);
-    EXPECT_EQ(plus.status, SERVOSIM_OK) << plus.error;
-    EXPECT_EQ(minus.status, SERVOSIM_OK) << minus.error;
-    L.col(j) = (plus.s - minus.s) / (2.0 * h);
-  }
-  host.current[host.own_frame] = wMc;
-  return L;
+  return testkit::finite_difference_L(sensor, host, h);
 }
 
 // matrices_near row by row, each row's tolerance relative to its own size:
@@ -352,8 +169,8 @@ inline Vector3 reference_theta_u(const Matrix3& R) {
 inline constexpr double kH = 1e-6;
 
 // The model intrinsics of the tests where the model must differ from the truth.
-inline const servosim_camera_model kWrongModel{550.0, 470.0, 600.0, 500.0, 1280, 960};
-inline const servosim_camera_model kOtherModel{520.0, 490.0, 630.0, 470.0, 1280, 960};
+inline const sdk::CameraModel kWrongModel{550.0, 470.0, 600.0, 500.0, 1280, 960};
+inline const sdk::CameraModel kOtherModel{520.0, 490.0, 630.0, 470.0, 1280, 960};
 
 // The normalized image point a sensor measures of the camera-frame point X:
 // the true camera's pixel read back through the model intrinsics.
@@ -432,7 +249,7 @@ inline void expect_lost(const Measurement& m, const std::string& message) {
 // at `first`.
 struct HostedSensor {
   HostedSensor(const servosim_plugin& plugin, const Params& params, void (*add_targets)(FakeSensorHost&),
-               const ViewingScene& first, const servosim_camera_model* model = nullptr)
+               const ViewingScene& first, const sdk::CameraModel* model = nullptr)
       : sensor(plugin, prepared(host, add_targets, first, model), params) {}
 
   FakeSensorHost host;
@@ -440,7 +257,7 @@ struct HostedSensor {
 
  private:
   static const FakeSensorHost& prepared(FakeSensorHost& host, void (*add_targets)(FakeSensorHost&),
-                                        const ViewingScene& first, const servosim_camera_model* model) {
+                                        const ViewingScene& first, const sdk::CameraModel* model) {
     if (add_targets) add_targets(host);
     if (model) host.model = *model;
     host.set_scene(first);

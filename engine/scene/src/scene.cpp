@@ -10,6 +10,8 @@ std::string SourceMark::str() const {
   return out;
 }
 
+long Timing::physics_steps_per_control() const { return std::lround(control_period / physics_step); }
+
 double Gain::at(double error_norm) const {
   if (!adaptive) return constant;
   const double span = l0 - linf;

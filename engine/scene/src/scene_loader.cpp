@@ -508,7 +508,6 @@ Timing read_timing(const YamlNode& node, const std::string& path) {
              format_number(timing.physics_step) + " and control_period = " + format_number(timing.control_period) +
              " (ratio " + format_number(ratio) + ")");
   }
-  timing.physics_steps_per_control = static_cast<long>(steps);
   return timing;
 }
 

@@ -1,5 +1,6 @@
 #include "servosim/vs/control_law.hpp"
 
+#include <sstream>
 #include <stdexcept>
 
 namespace servosim {
@@ -42,9 +43,12 @@ const char* combination_name(Combination combination) {
                          std::to_string(static_cast<int>(combination)));
 }
 
-std::string singularity_message(Combination combination, int rank, int k) {
+std::string singularity_message(Combination combination, int rank, int k, double cond) {
+  std::ostringstream c;
+  c << " (condition number " << cond << "; a singular value at most " << kDefaultRankTolerance
+    << " x the largest counts as zero)";
   return law(combination) + ": " + built_on(combination) + " (" + std::to_string(k) + " x 6) has rank " +
-         std::to_string(rank) + " < " + std::to_string(required_rank(k)) + ": the task is singular";
+         std::to_string(rank) + " < " + std::to_string(required_rank(k)) + c.str() + ": the task is singular";
 }
 
 namespace detail {
@@ -68,6 +72,11 @@ void throw_matrix_size(Combination combination, const char* name, long rows, lon
 void throw_vector_size(Combination combination, const char* name, long size, int k) {
   throw std::invalid_argument(law(combination) + ": " + name + " must have k = " + std::to_string(k) +
                               " components, got " + std::to_string(size));
+}
+
+void throw_damping(double damping) {
+  throw std::invalid_argument("control law: damped least squares needs a damping in (0, 1] (mu = damping x sigma_max), "
+                              "got " + std::to_string(damping));
 }
 
 void throw_not_updated(Combination combination) {

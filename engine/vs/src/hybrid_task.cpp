@@ -25,18 +25,22 @@ HybridTask hybrid_task(const MatrixX& L_hat, double rel_tol) {
 
   HybridTask t;
   t.k = static_cast<int>(L_hat.rows());
-  t.m = rank(L_hat, rel_tol);
+  const RankAndCondition rc = task_rank_and_condition(L_hat, rel_tol);
+  t.m = rc.rank;
+  t.cond = rc.cond;
   require(t.m > 0, who, "L_hat has rank 0: there is no visual task to combine with a secondary one");
+  const Eigen::JacobiSVD<MatrixX> svd(L_hat, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const auto& sigma = svd.singularValues();
 
   if (t.m == t.k) {
     t.W = L_hat;
-    t.W_pinv = pseudo_inverse(L_hat, rel_tol);
+    // W+ = L-hat+ from the same SVD (full row rank: every singular value is kept).
+    t.W_pinv = svd.matrixV() * sigma.cwiseInverse().asDiagonal() * svd.matrixU().transpose();
   } else if (t.m == 6) {
     t.W = MatrixX::Identity(6, 6);
     t.W_pinv = MatrixX::Identity(6, 6);
   } else {
     // Orthonormal rows spanning the row space of L-hat: Ker W = Ker L-hat and W+ = W^T.
-    Eigen::JacobiSVD<MatrixX> svd(L_hat, Eigen::ComputeThinV);
     t.W = svd.matrixV().leftCols(t.m).transpose();
     t.W_pinv = t.W.transpose();
   }

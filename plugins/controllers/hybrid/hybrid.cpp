@@ -5,9 +5,11 @@
 //   e1 = C (s - s*) [6.90],  e = W+ e1 + (I6 - W+ W) e2 [6.92],
 //   v = -lambda e - (I6 - W+ W) de2/dt [6.97], [6.100],
 //
-// W and C recomputed at each iteration from L-hat (Fig. 6.21); C = I_m when
-// the features are not redundant (k = m), else C = W L+ [6.98] with L the
-// current L-hat or L-hat at s* (`combination`). Secondary objectives:
+// W and C recomputed at each iteration from L-hat (Fig. 6.21); m is the rank
+// of L-hat by the project's threshold (a singular value at most 1e-6 of the
+// largest counts as zero, engine/math kDefaultRankTolerance); C = I_m when the
+// features are not redundant (k = m), else C = W L+ [6.98] with L the current
+// L-hat or L-hat at s* (`combination`). Secondary objectives:
 //   velocity      move at the constant twist `secondary_velocity` (Fig. 6.21)
 //   centre_point  h_s = beta/2 |s2|^2 on the scene's secondary features
 //                 (role: secondary), e.g. an image point kept at the centre.
@@ -110,7 +112,8 @@ class HybridController : public sdk::Controller {
     out.v = hybrid_velocity(task, e1, secondary, in.lambda);
     // The primary part of the law, v = -lambda W+ C (s - s*) + P (...): D = W+ C
     // (the host forms the stability product from it).
-    out.set_C(task.W_pinv * C);
+    out.set_D(task.W_pinv * C);
+    out.set_rank(task.m, task.cond);
   }
 
  private:
@@ -128,13 +131,15 @@ class HybridController : public sdk::Controller {
 
 SERVOSIM_CONTROLLER_PLUGIN(servosim::controllers::HybridController, "hybrid", "1.0",
                            "Hybrid task: visual task e1 plus a secondary objective in Ker L [6.90]-[6.100]",
-                           SERVOSIM_PARAM_STRING("secondary", "velocity",
-                                                 "secondary objective: velocity or centre_point"),
+                           SERVOSIM_PARAM_CHOICE("secondary", "velocity", "velocity|centre_point",
+                                                 "secondary objective"),
                            SERVOSIM_PARAM_NUMBER_LIST("secondary_velocity", "[0, 0, 0, 0, 0, 0]",
                                                       "secondary twist [vx, vy, vz, wx, wy, wz] (m/s, rad/s), "
-                                                      "projected onto Ker L"),
+                                                      "projected onto Ker L")
+                               .items(6),
                            SERVOSIM_PARAM_NUMBER("beta", "1.0",
-                                                 "weight of the centring cost h_s = beta/2 |s2|^2 (centre_point)"),
-                           SERVOSIM_PARAM_STRING("combination", "current",
+                                                 "weight of the centring cost h_s = beta/2 |s2|^2 (centre_point)")
+                               .min(0.0),
+                           SERVOSIM_PARAM_CHOICE("combination", "current", "current|desired",
                                                  "L in C = W L+ when k > m: current (L_hat) or desired (L*); "
                                                  "C = I when k = m"));

@@ -8,7 +8,11 @@
 //   transpose  C = L_hat^T               (gradient law)
 // D = C except for identity. The gain lambda is the host's (constant or
 // adaptive). D goes back to the host, which logs the stability product D L_s
-// [6.79], [6.81]; a singular matrix stops the run with SERVOSIM_SINGULAR.
+// [6.79], [6.81], with the rank and condition number of the matrix the law is
+// built on. That matrix is singular when a singular value is at most 1e-6 of
+// the largest (engine/math kDefaultRankTolerance): `singular: stop` (default)
+// then stops the run (SERVOSIM_SINGULAR); `singular: damp` uses damped least
+// squares, mu = damping x sigma_max, everywhere instead.
 //
 // feedforward: de/dt_hat from two successive iterations [6.102],
 //   de/dt_hat = (e_k - e_{k-1}) / dt - L_mid v_applied,  L_mid = (L_hat_k + L_hat_{k-1}) / 2,
@@ -42,7 +46,13 @@ Combination combination_param(const std::string& text) {
 class RegulatorController : public sdk::Controller {
  public:
   explicit RegulatorController(const sdk::Context& ctx)
-      : combination_(combination_param(ctx.string("combination"))), feedforward_(ctx.boolean("feedforward")) {}
+      : combination_(combination_param(ctx.string("combination"))),
+        feedforward_(ctx.boolean("feedforward")),
+        on_singular_(ctx.string("singular") == "damp" ? Singularity::Damp : Singularity::Stop),
+        damping_(ctx.number("damping")) {
+    if (on_singular_ == Singularity::Stop && ctx.given("damping"))
+      ctx.log(sdk::LogLevel::Warning, "regulator: 'damping' is used only with singular: damp; ignored");
+  }
 
   void compute(const sdk::ControllerInput& in, sdk::ControllerOutput& out) override {
     if (in.k < 1) throw sdk::Error(SERVOSIM_ERROR, "regulator: no primary features to regulate (k = 0)");
@@ -57,15 +67,17 @@ class RegulatorController : public sdk::Controller {
   void run(std::optional<R>& regulator, const sdk::ControllerInput& in, sdk::ControllerOutput& out) {
     if (!regulator || regulator->k() != in.k) {
       try {
-        regulator.emplace(combination_, in.k);
+        regulator.emplace(combination_, in.k, on_singular_, damping_);
       } catch (const std::invalid_argument& e) {  // identity with k != 6: the scene's choice
         throw std::invalid_argument("regulator: " + std::string(e.what()));
       }
       have_previous_ = false;
     }
     R& reg = *regulator;
-    if (!reg.update(in.L_hat, in.L_star)) throw sdk::Error(SERVOSIM_SINGULAR, "regulator: " + reg.singularity_message());
-    out.set_C(reg.control_matrix());  // D of v = -lambda D e: the host forms D L_s [6.79], [6.81]
+    const bool regular = reg.update(in.L_hat, in.L_star);
+    out.set_rank(reg.rank(), reg.condition_number());
+    if (!regular) throw sdk::Error(SERVOSIM_SINGULAR, "regulator: " + reg.singularity_message());
+    out.set_D(reg.control_matrix());  // D of v = -lambda D e: the host forms D L_s [6.79], [6.81]
     if (!feedforward_) {
       out.v = reg.velocity(in.lambda, in.e);
       return;
@@ -82,6 +94,8 @@ class RegulatorController : public sdk::Controller {
 
   Combination combination_;
   bool feedforward_;
+  Singularity on_singular_;
+  double damping_;
   std::optional<Regulator<Eigen::Dynamic, kMaxStackRows>> small_;
   std::optional<Regulator<Eigen::Dynamic>> large_;
   // Feed-forward state: the previous iteration's error and L_hat.
@@ -96,7 +110,15 @@ class RegulatorController : public sdk::Controller {
 
 SERVOSIM_CONTROLLER_PLUGIN(servosim::controllers::RegulatorController, "regulator", "1.0",
                            "Task-function regulator e = C (s - s*) [6.59]-[6.86]",
-                           SERVOSIM_PARAM_STRING("combination", "mean",
-                                                 "C: current, desired, mean, identity (k = 6) or transpose"),
+                           SERVOSIM_PARAM_CHOICE("combination", "mean", "current|desired|mean|identity|transpose",
+                                                 "C: L_hat+ [6.82], L*+ [6.77], ((L_hat + L*)/2)+ [6.86], "
+                                                 "I (k = 6) [6.67] or L_hat^T"),
+                           SERVOSIM_PARAM_CHOICE("singular", "stop", "stop|damp",
+                                                 "a matrix with sigma_min <= 1e-6 sigma_max: stop the run, or "
+                                                 "use damped least squares everywhere"),
+                           SERVOSIM_PARAM_NUMBER("damping", "0.01",
+                                                 "singular: damp: mu = damping x sigma_max")
+                               .above(0.0)
+                               .max(1.0),
                            SERVOSIM_PARAM_BOOL("feedforward", "false",
                                                "subtract C de/dt_hat estimated from successive errors [6.102]"));

@@ -46,21 +46,13 @@ Combination parse_c_source(const std::string& text) {
                               text + "'");
 }
 
-double positive(const sdk::Context& ctx, const char* key, bool zero_allowed) {
-  const double x = ctx.number(key);
-  if (!std::isfinite(x) || x < 0.0 || (!zero_allowed && x == 0.0))
-    throw std::invalid_argument(std::string("parameter '") + key + "' of plugin 'tracking': expected a finite number " +
-                                (zero_allowed ? ">= 0" : "> 0") + ", got " + std::to_string(x));
-  return x;
-}
-
 class TrackingController : public sdk::Controller {
  public:
   explicit TrackingController(const sdk::Context& ctx)
       : estimator_(parse_estimator(ctx.string("estimator"))),
         c_source_(parse_c_source(ctx.string("combination"))),
-        integral_(positive(ctx, "mu", true)),
-        motion_(positive(ctx, "process_noise", false), positive(ctx, "measurement_noise", false)) {
+        integral_(ctx.number("mu")),  // the bounds are declared below and checked by the host
+        motion_(ctx.number("process_noise"), ctx.number("measurement_noise")) {
     if (estimator_ != Estimator::Integral && ctx.given("mu"))
       ctx.log(sdk::LogLevel::Warning, "tracking: 'mu' is used only with estimator: integral; ignored");
     if (estimator_ != Estimator::Kalman && (ctx.given("process_noise") || ctx.given("measurement_noise")))
@@ -82,8 +74,10 @@ class TrackingController : public sdk::Controller {
 
     if (!regulator_ || regulator_->k() != in.k) regulator_.emplace(c_source_, in.k);
     Regulator<Eigen::Dynamic>& reg = *regulator_;
-    if (!reg.update(in.L_hat, in.L_star)) throw sdk::Error(SERVOSIM_SINGULAR, "tracking: " + reg.singularity_message());
-    out.set_C(reg.control_matrix());
+    const bool regular = reg.update(in.L_hat, in.L_star);
+    out.set_rank(reg.rank(), reg.condition_number());
+    if (!regular) throw sdk::Error(SERVOSIM_SINGULAR, "tracking: " + reg.singularity_message());
+    out.set_D(reg.control_matrix());
 
     e_ = in.e;
     switch (estimator_) {
@@ -117,12 +111,15 @@ class TrackingController : public sdk::Controller {
 
 SERVOSIM_CONTROLLER_PLUGIN(servosim::controllers::TrackingController, "tracking", "1.0",
                            "Regulator with a target-motion estimate: integral [6.101] or Kalman-filtered [6.102]",
-                           SERVOSIM_PARAM_STRING("estimator", "integral", "de/dt estimate: none, integral or kalman"),
+                           SERVOSIM_PARAM_CHOICE("estimator", "integral", "none|integral|kalman", "de/dt estimate"),
                            SERVOSIM_PARAM_NUMBER("mu", "0.0025",
-                                                 "integral gain per iteration [6.101]; lambda^2 dt / 4 is critical"),
+                                                 "integral gain per iteration [6.101]; lambda^2 dt / 4 is critical")
+                               .min(0.0),
                            SERVOSIM_PARAM_NUMBER("process_noise", "0.01",
-                                                 "Kalman: density q of the white noise on d2/dt2 (de/dt), 1/s^3"),
+                                                 "Kalman: density q of the white noise on d2/dt2 (de/dt), 1/s^3")
+                               .above(0.0),
                            SERVOSIM_PARAM_NUMBER("measurement_noise", "0.001",
-                                                 "Kalman: standard deviation of the measured de/dt, 1/s"),
-                           SERVOSIM_PARAM_STRING("combination", "current",
+                                                 "Kalman: standard deviation of the measured de/dt, 1/s")
+                               .above(0.0),
+                           SERVOSIM_PARAM_CHOICE("combination", "current", "current|desired|mean",
                                                  "C = L+ with L: current (L_hat), desired (L*) or mean"));

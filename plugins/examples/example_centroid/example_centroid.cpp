@@ -26,7 +26,8 @@ class Centroid : public sdk::Sensor {
   int dimension() const override { return 2; }
   std::string feature_name(int row) const override { return row == 0 ? "xg" : "yg"; }
 
-  void measure(sdk::At at, sdk::SensorOutput& out) override {
+  void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    const sdk::At at = request.at;
     const sdk::TargetGeometry target = ctx_.target_geometry(target_);
     // cMb = (wMc)^-1 wMb: the target's body seen from this sensor's camera.
     const Pose cMb = ctx_.frame_pose("", at).inverse() * ctx_.frame_pose(target.body, at);
@@ -47,7 +48,7 @@ class Centroid : public sdk::Sensor {
     Z_mean /= n;
     out.s << xg, yg;
     out.L_hat = servosim::point_interaction(xg, yg, Z_mean);  // [6.16]
-    if (out.wants_L_true()) out.L_true = L_true / n;
+    if (out.wants_L_true()) out.L_true() = L_true / n;
   }
 
  private:

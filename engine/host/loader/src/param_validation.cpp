@@ -36,7 +36,8 @@ const std::string* ParamSet::find(const std::string& key) const {
 std::vector<servosim_param> ParamSet::abi() const {
   std::vector<servosim_param> out;
   out.reserve(items_.size());
-  for (const Item& i : items_) out.push_back(servosim_param{i.key.c_str(), i.value.c_str()});
+  for (const Item& i : items_)
+    out.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), i.key.c_str(), i.value.c_str()});
   return out;
 }
 
@@ -78,9 +79,22 @@ ParamSet validate_params(const Plugin& plugin, const std::vector<scene::PluginPa
       errors.push_back(at(g.mark) + field + ": given twice" + (first.empty() ? "" : " (first at " + first + ")"));
       continue;
     }
-    if (!sdk::is_valid_value(spec->type, g.value))
-      errors.push_back(at(g.mark) + field + ": expected " + sdk::expected_form(spec->type) + ", got '" + g.value +
-                       "' (" + of_plugin + ")");
+    if (const std::string problem = sdk::check_value(spec->spec(), g.value); !problem.empty()) {
+      std::string message = at(g.mark) + field + ": " + problem;
+      if (spec->type == SERVOSIM_PARAM_CHOICE) {  // a near choice, as for misspelled keys
+        std::string best;
+        std::size_t best_distance = 3;
+        for (const std::string_view c : sdk::split_choices(spec->choices.c_str())) {
+          const std::size_t d = scene::edit_distance(g.value, std::string(c), scene::LetterCase::Ignored);
+          if (d < best_distance) {
+            best = std::string(c);
+            best_distance = d;
+          }
+        }
+        if (!best.empty()) message += " (did you mean '" + best + "'?)";
+      }
+      errors.push_back(message + " (" + of_plugin + ")");
+    }
   }
 
   ParamSet set;

@@ -1,6 +1,7 @@
 #include "servosim/loader/plugin_instance.hpp"
 
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <utility>
 
@@ -9,22 +10,31 @@
 
 namespace servosim::loader {
 
+bool is_valid_feature_name(const std::string& name) {
+  if (name.empty()) return false;
+  for (char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  return true;
+}
+
 PluginInstance::PluginInstance(const Plugin& plugin, const servosim_host* host, std::string instance_name,
-                               const ParamSet& params)
-    : library_(plugin.library),
-      descriptor_(plugin.descriptor),
-      name_(std::move(instance_name)),
-      plugin_name_(plugin.name),
-      file_(plugin.file) {
-  if (!descriptor_) throw std::logic_error("PluginInstance: plugin '" + plugin.name + "' has no descriptor");
+                               const ParamSet& params, uint64_t seed)
+    : code_(plugin.code), name_(std::move(instance_name)), plugin_name_(plugin.name), file_(plugin.file) {
+  if (!code_) throw std::logic_error("PluginInstance: plugin '" + plugin.name + "' has no code");
   const std::vector<servosim_param> abi = params.abi();
+  servosim_create_info info{};
+  info.struct_size = sizeof info;
+  info.host = host;
+  info.instance_name = name_.c_str();
+  info.params = abi.empty() ? nullptr : abi.data();
+  info.param_count = static_cast<int32_t>(abi.size());
+  info.seed = seed;
   char error[1024] = {0};
   void* self = nullptr;
-  const servosim_status status = descriptor_->create(host, name_.c_str(), abi.data(), static_cast<int32_t>(abi.size()),
-                                                     &self, error, sizeof(error));
+  const servosim_status status = code_->descriptor.create(&info, &self, error, sizeof(error));
   error[sizeof(error) - 1] = '\0';
   if (status != SERVOSIM_OK) {
-    if (self) descriptor_->destroy(self);  // a plugin that failed yet returned an instance
+    if (self) code_->descriptor.destroy(self);  // a plugin that failed yet returned an instance
     throw PluginError("plugin '" + plugin_name_ + "' (" + file_ + "): cannot create instance '" + name_ + "' (" +
                       sdk::status_name(status) + "): " + (error[0] ? error : "(no message)"));
   }
@@ -37,8 +47,7 @@ PluginInstance::PluginInstance(const Plugin& plugin, const servosim_host* host, 
 PluginInstance::~PluginInstance() { release(); }
 
 PluginInstance::PluginInstance(PluginInstance&& other) noexcept
-    : library_(std::move(other.library_)),
-      descriptor_(other.descriptor_),
+    : code_(std::move(other.code_)),
       self_(std::exchange(other.self_, nullptr)),
       name_(std::move(other.name_)),
       plugin_name_(std::move(other.plugin_name_)),
@@ -47,8 +56,7 @@ PluginInstance::PluginInstance(PluginInstance&& other) noexcept
 PluginInstance& PluginInstance::operator=(PluginInstance&& other) noexcept {
   if (this != &other) {
     release();
-    library_ = std::move(other.library_);
-    descriptor_ = other.descriptor_;
+    code_ = std::move(other.code_);
     self_ = std::exchange(other.self_, nullptr);
     name_ = std::move(other.name_);
     plugin_name_ = std::move(other.plugin_name_);
@@ -58,64 +66,93 @@ PluginInstance& PluginInstance::operator=(PluginInstance&& other) noexcept {
 }
 
 void PluginInstance::release() noexcept {
-  if (self_ && descriptor_) descriptor_->destroy(self_);
+  if (self_ && code_) code_->descriptor.destroy(self_);
   self_ = nullptr;
-  library_.reset();  // after destroy(): the code must stay mapped until then
+  code_.reset();  // after destroy(): the code must stay mapped until then
 }
 
 std::string PluginInstance::last_error() const {
   if (!self_) return "";
-  const char* e = descriptor_->last_error(self_);
+  const char* e = code_->descriptor.last_error(self_);
   return e ? e : "";
 }
 
 void PluginInstance::require_kind(int32_t kind, const char* call) const {
   if (!self_) throw std::logic_error(std::string(call) + ": moved-from plugin instance '" + name_ + "'");
-  if (descriptor_->kind != kind)
-    throw std::logic_error(std::string(call) + " called on " + sdk::kind_name(descriptor_->kind) + " plugin '" +
-                           plugin_name_ + "'");
+  if (code_->descriptor.kind != kind)
+    throw std::logic_error(std::string(call) + " called on " + sdk::kind_name(code_->descriptor.kind) +
+                           " plugin '" + plugin_name_ + "'");
 }
 
 int PluginInstance::dimension() const {
   require_kind(SERVOSIM_KIND_SENSOR, "dimension");
-  const int32_t k = descriptor_->sensor.dimension(self_);
+  const int32_t k = code_->sensor.dimension(self_);
   if (k < 0) throw PluginError(failure("dimension()", SERVOSIM_ERROR));
   return k;
 }
 
-std::vector<std::string> PluginInstance::feature_names() const {
+std::vector<FeatureRow> PluginInstance::feature_rows() const {
   const int k = dimension();
-  std::vector<std::string> names;
-  names.reserve(static_cast<std::size_t>(k));
+  std::vector<FeatureRow> rows;
+  rows.reserve(static_cast<std::size_t>(k));
+  const auto bad = [&](int32_t row, const std::string& why) {
+    return PluginError("plugin '" + plugin_name_ + "', instance '" + name_ + "': feature_info(" +
+                       std::to_string(row) + ") " + why);
+  };
   for (int32_t row = 0; row < k; ++row) {
-    const char* n = descriptor_->sensor.feature_name(self_, row);
-    if (!n) throw PluginError(failure("feature_name(" + std::to_string(row) + ")", SERVOSIM_ERROR));
-    names.emplace_back(n);  // copied before the next call invalidates it
+    servosim_feature_info info{};
+    info.struct_size = sizeof info;
+    const servosim_status status = code_->sensor.feature_info(self_, row, &info);
+    if (status != SERVOSIM_OK) throw PluginError(failure("feature_info(" + std::to_string(row) + ")", status));
+    FeatureRow r;
+    if (!info.name) throw bad(row, "gave no name (NULL)");
+    r.name = info.name;  // copied before the next call invalidates it
+    if (!is_valid_feature_name(r.name))
+      throw bad(row, "gave the name '" + r.name + "', expected [A-Za-z0-9_]+ (it names log columns)");
+    if (!(info.period >= 0.0) || !std::isfinite(info.period))
+      throw bad(row, "gave the period " + std::to_string(info.period) + ", expected a finite value >= 0");
+    r.period = info.period;
+    r.kind = info.kind;
+    r.point = info.point;
+    r.units = info.units;
+    if (r.kind != SERVOSIM_FEATURE_GENERIC && r.kind != SERVOSIM_FEATURE_IMAGE_X && r.kind != SERVOSIM_FEATURE_IMAGE_Y)
+      throw bad(row, "gave the unknown kind " + std::to_string(r.kind));
+    if (r.kind != SERVOSIM_FEATURE_GENERIC) {
+      if (r.point < 0) throw bad(row, "declared an image coordinate without its point index");
+      if (r.units != SERVOSIM_IMAGE_NORMALIZED && r.units != SERVOSIM_IMAGE_PIXELS)
+        throw bad(row, "gave the unknown image units " + std::to_string(r.units));
+    }
+    rows.push_back(std::move(r));
   }
-  return names;
+  // Every image point has exactly one x and one y row, in the same units.
+  std::map<int, std::pair<int, int>> points;  // point -> (x row, y row)
+  for (int row = 0; row < k; ++row) {
+    const FeatureRow& r = rows[static_cast<std::size_t>(row)];
+    if (r.kind == SERVOSIM_FEATURE_GENERIC) continue;
+    auto& [x, y] = points.try_emplace(r.point, -1, -1).first->second;
+    int& slot = r.kind == SERVOSIM_FEATURE_IMAGE_X ? x : y;
+    if (slot >= 0) throw bad(row, "declared a second " + std::string(r.kind == SERVOSIM_FEATURE_IMAGE_X ? "x" : "y") +
+                                      " of image point " + std::to_string(r.point));
+    slot = row;
+  }
+  for (const auto& [point, xy] : points) {
+    if (xy.first < 0 || xy.second < 0)
+      throw bad(xy.first < 0 ? xy.second : xy.first,
+                "declared image point " + std::to_string(point) + " without its " + (xy.first < 0 ? "x" : "y"));
+    if (rows[static_cast<std::size_t>(xy.first)].units != rows[static_cast<std::size_t>(xy.second)].units)
+      throw bad(xy.second, "declared image point " + std::to_string(point) + " with x and y in different units");
+  }
+  return rows;
 }
 
-std::vector<double> PluginInstance::feature_periods() const {
-  const int k = dimension();
-  std::vector<double> periods(static_cast<std::size_t>(k), 0.0);
-  if (!descriptor_->sensor.feature_period) return periods;
-  for (int32_t row = 0; row < k; ++row) {
-    const double p = descriptor_->sensor.feature_period(self_, row);
-    if (!(p >= 0.0) || !std::isfinite(p))
-      throw PluginError(failure("feature_period(" + std::to_string(row) + ")", SERVOSIM_ERROR));
-    periods[static_cast<std::size_t>(row)] = p;
-  }
-  return periods;
-}
-
-servosim_status PluginInstance::measure(int32_t at, servosim_sensor_output& out) const {
+servosim_status PluginInstance::measure(const servosim_measure_request& request, servosim_sensor_output& out) const {
   require_kind(SERVOSIM_KIND_SENSOR, "measure");
-  return descriptor_->sensor.measure(self_, at, &out);
+  return code_->sensor.measure(self_, &request, &out);
 }
 
 servosim_status PluginInstance::compute(const servosim_controller_input& in, servosim_controller_output& out) const {
   require_kind(SERVOSIM_KIND_CONTROLLER, "compute");
-  return descriptor_->controller.compute(self_, &in, &out);
+  return code_->controller.compute(self_, &in, &out);
 }
 
 std::string PluginInstance::failure(const std::string& call, servosim_status status) const {

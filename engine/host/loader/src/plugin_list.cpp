@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "servosim/abi_names.hpp"
+#include "servosim/sdk_params.hpp"
 
 namespace servosim::loader {
 
@@ -35,8 +36,20 @@ std::string format_plugin(const Plugin& plugin) {
   out += "  parameters:\n";
   for (std::size_t i = 0; i < plugin.params.size(); ++i) {
     const ParamInfo& p = plugin.params[i];
+    std::string doc = p.doc;
+    // What the host checks beyond the type: the choices, bounds, list length.
+    const servosim_param_spec spec = p.spec();
+    std::string rule;
+    if (p.type == SERVOSIM_PARAM_CHOICE) {
+      rule = sdk::constraint_text(spec);
+    } else {
+      rule = sdk::items_text(spec);
+      const std::string bounds = sdk::bounds_text(spec);
+      if (!bounds.empty()) rule += (rule.empty() ? "" : ", ") + std::string(rule.empty() ? "" : "each ") + bounds;
+    }
+    if (!rule.empty()) doc += (doc.empty() ? "" : " ") + std::string("[") + rule + "]";
     std::string line = "    " + pad(p.name, name_w) + "  " + pad(sdk::param_type_name(p.type), type_w) + "  " +
-                       (p.doc.empty() ? defaults[i] : pad(defaults[i], default_w) + "  " + p.doc);
+                       (doc.empty() ? defaults[i] : pad(defaults[i], default_w) + "  " + doc);
     out += line + "\n";
   }
   return out;

@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "servosim/abi_names.hpp"
+#include "servosim/loader/abi_struct.hpp"
 #include "servosim/loader/plugin_error.hpp"
 #include "servosim/scene/suggest.hpp"
 #include "servosim/sdk_params.hpp"
@@ -82,52 +83,86 @@ const ParamInfo* Plugin::find_param(const std::string& key) const {
   return nullptr;
 }
 
-std::string check_descriptor(const servosim_plugin* d) {
+servosim_param_spec ParamInfo::spec() const {
+  servosim_param_spec s{};
+  s.struct_size = sizeof s;
+  s.type = type;
+  s.name = name.c_str();
+  s.default_value = default_value ? default_value->c_str() : nullptr;
+  s.doc = doc.c_str();
+  s.choices = type == SERVOSIM_PARAM_CHOICE ? choices.c_str() : nullptr;
+  s.flags = flags;
+  s.min_items = min_items;
+  s.max_items = max_items;
+  s.min_value = min_value;
+  s.max_value = max_value;
+  return s;
+}
+
+std::string read_descriptor(const servosim_plugin* d, PluginCode& out) {
   if (!d) return "the entry point returned no descriptor (NULL)";
   if (reinterpret_cast<std::uintptr_t>(d) % alignof(servosim_plugin) != 0)
     return "the descriptor is misaligned (address " + std::to_string(reinterpret_cast<std::uintptr_t>(d)) + ")";
   if (d->abi_version != SERVOSIM_ABI_VERSION)
     return "ABI version " + std::to_string(d->abi_version) + ", the host's is " +
            std::to_string(SERVOSIM_ABI_VERSION) + " (rebuild the plugin against this servosim)";
-  if (d->struct_size != sizeof(servosim_plugin))
-    return "descriptor struct_size " + std::to_string(d->struct_size) + " bytes, the host's is " +
-           std::to_string(sizeof(servosim_plugin)) + " (built against a different plugin_abi.h)";
+  if (std::string p = accept_struct(d, SERVOSIM_PLUGIN_SIZE_2_0, out.descriptor, "descriptor"); !p.empty()) return p;
+  const servosim_plugin& c = out.descriptor;
 
   std::vector<std::string> problems;
-  if (!d->name || !sdk::is_valid_name(d->name))
-    problems.push_back("invalid plugin name " + quoted(d->name) + " (must match [a-z0-9_]+)");
-  if (d->kind != SERVOSIM_KIND_SENSOR && d->kind != SERVOSIM_KIND_CONTROLLER)
-    problems.push_back("unknown kind " + std::to_string(d->kind) + " (1: sensor, 2: controller)");
-  if (!d->version) problems.push_back("no version (NULL)");
-  if (!d->create) problems.push_back("missing create()");
-  if (!d->destroy) problems.push_back("missing destroy()");
-  if (!d->last_error) problems.push_back("missing last_error()");
-  if (d->kind == SERVOSIM_KIND_SENSOR) {
-    if (!d->sensor.dimension) problems.push_back("sensor without dimension()");
-    if (!d->sensor.feature_name) problems.push_back("sensor without feature_name()");
-    if (!d->sensor.measure) problems.push_back("sensor without measure()");
+  if (!c.name || !sdk::is_valid_name(c.name))
+    problems.push_back("invalid plugin name " + quoted(c.name) + " (must match [a-z0-9_]+)");
+  if (c.kind != SERVOSIM_KIND_SENSOR && c.kind != SERVOSIM_KIND_CONTROLLER)
+    problems.push_back("unknown kind " + std::to_string(c.kind) + " (1: sensor, 2: controller)");
+  if (!c.version) problems.push_back("no version (NULL)");
+  if (!c.create) problems.push_back("missing create()");
+  if (!c.destroy) problems.push_back("missing destroy()");
+  if (!c.last_error) problems.push_back("missing last_error()");
+  if (c.kind == SERVOSIM_KIND_SENSOR) {
+    if (std::string p = accept_struct(c.sensor, SERVOSIM_SENSOR_API_SIZE_2_0, out.sensor, "sensor table"); !p.empty()) {
+      problems.push_back(p);
+    } else {
+      if (!out.sensor.dimension) problems.push_back("sensor without dimension()");
+      if (!out.sensor.feature_info) problems.push_back("sensor without feature_info()");
+      if (!out.sensor.measure) problems.push_back("sensor without measure()");
+    }
+    if (c.controller) problems.push_back("a sensor with a controller table");
   }
-  if (d->kind == SERVOSIM_KIND_CONTROLLER && !d->controller.compute)
-    problems.push_back("controller without compute()");
+  if (c.kind == SERVOSIM_KIND_CONTROLLER) {
+    if (std::string p = accept_struct(c.controller, SERVOSIM_CONTROLLER_API_SIZE_2_0, out.controller, "controller table");
+        !p.empty()) {
+      problems.push_back(p);
+    } else if (!out.controller.compute) {
+      problems.push_back("controller without compute()");
+    }
+    if (c.sensor) problems.push_back("a controller with a sensor table");
+  }
+  out.descriptor.sensor = c.kind == SERVOSIM_KIND_SENSOR ? &out.sensor : nullptr;
+  out.descriptor.controller = c.kind == SERVOSIM_KIND_CONTROLLER ? &out.controller : nullptr;
 
-  if (d->param_count < 0 || (d->param_count > 0 && !d->params)) {
-    problems.push_back("invalid parameter table (param_count " + std::to_string(d->param_count) + ")");
-  } else {
+  if (c.param_count < 0 || (c.param_count > 0 && !c.params)) {
+    problems.push_back("invalid parameter table (param_count " + std::to_string(c.param_count) + ")");
+  } else if (c.param_count > 0) {
     std::set<std::string> seen;
-    for (int32_t i = 0; i < d->param_count; ++i) {
-      const servosim_param_spec& p = d->params[i];
-      const std::string label = "parameter " + std::to_string(i) + " " + quoted(p.name);
+    const uint32_t stride = c.params->struct_size;  // every spec has the first one's size
+    for (int32_t i = 0; i < c.param_count; ++i) {
+      servosim_param_spec p{};
+      const servosim_param_spec* raw = SERVOSIM_ELEMENT(servosim_param_spec, c.params, i);
+      std::string why = raw->struct_size != stride ? "its struct_size " + std::to_string(raw->struct_size) +
+                                                         " differs from the first spec's " + std::to_string(stride)
+                                                   : accept_struct(raw, SERVOSIM_PARAM_SPEC_SIZE_2_0, p, "spec");
+      const std::string label = "parameter " + std::to_string(i) + " " + (why.empty() ? quoted(p.name) : "");
+      if (!why.empty()) {
+        problems.push_back(label + why);
+        break;  // the stride cannot be trusted any further
+      }
       if (!p.name || !sdk::is_valid_param_name(p.name)) {
         problems.push_back(label + ": invalid name (must match [A-Za-z_][A-Za-z0-9_]*)");
         continue;
       }
       if (!seen.insert(p.name).second) problems.push_back(label + ": declared twice");
-      if (!sdk::is_known_param_type(p.type)) {
-        problems.push_back(label + ": unknown type " + std::to_string(p.type));
-        continue;
-      }
-      if (p.default_value && !sdk::is_valid_value(p.type, p.default_value))
-        problems.push_back(label + ": default '" + p.default_value + "' is not " + sdk::expected_form(p.type));
+      if (const std::string spec_problem = sdk::check_spec(p); !spec_problem.empty())
+        problems.push_back(label + ": " + spec_problem);
     }
   }
   if (problems.empty()) return "";
@@ -203,37 +238,46 @@ void PluginRegistry::load_file(const std::string& path) {
   }
   const auto entry_fn = reinterpret_cast<servosim_plugin_entry_fn>(entry);
   const servosim_plugin* d = entry_fn(SERVOSIM_ABI_VERSION);
-  const std::string problem = check_descriptor(d);
+  auto code = std::make_shared<PluginCode>();
+  const std::string problem = read_descriptor(d, *code);
   if (!problem.empty()) {
-    // The name is trusted only once version and size are right.
-    const bool readable = d && d->abi_version == SERVOSIM_ABI_VERSION && d->struct_size == sizeof(servosim_plugin);
-    refuse(file, readable && d->name ? d->name : "", problem);
+    // The name is trusted only once the version and size are right.
+    const bool readable = code->descriptor.struct_size != 0 && code->descriptor.abi_version == SERVOSIM_ABI_VERSION;
+    refuse(file, readable && code->descriptor.name ? code->descriptor.name : "", problem);
     return;
   }
-  if (const auto it = plugins_.find(d->name); it != plugins_.end()) {
-    refuse(file, d->name,
-           "duplicate plugin name '" + std::string(d->name) + "': already loaded from " + it->second.file +
+  const servosim_plugin& c = code->descriptor;
+  if (const auto it = plugins_.find(c.name); it != plugins_.end()) {
+    refuse(file, c.name,
+           "duplicate plugin name '" + std::string(c.name) + "': already loaded from " + it->second.file +
                " (this file is ignored)");
     return;
   }
 
   Plugin p;
-  p.name = d->name;
-  p.kind = d->kind;
-  p.version = d->version;
-  p.description = d->description ? d->description : "";
-  for (int32_t i = 0; i < d->param_count; ++i) {
-    const servosim_param_spec& s = d->params[i];
+  p.name = c.name;
+  p.kind = c.kind;
+  p.version = c.version;
+  p.description = c.description ? c.description : "";
+  for (int32_t i = 0; i < c.param_count; ++i) {
+    servosim_param_spec s{};
+    accept_struct(SERVOSIM_ELEMENT(servosim_param_spec, c.params, i), SERVOSIM_PARAM_SPEC_SIZE_2_0, s, "spec");
     ParamInfo info;
     info.name = s.name;
     info.type = s.type;
     if (s.default_value) info.default_value = s.default_value;
     info.doc = s.doc ? s.doc : "";
+    info.choices = s.choices ? s.choices : "";
+    info.flags = s.flags;
+    info.min_items = s.min_items;
+    info.max_items = s.max_items;
+    info.min_value = s.min_value;
+    info.max_value = s.max_value;
     p.params.push_back(std::move(info));
   }
   p.file = file;
-  p.descriptor = d;
-  p.library = std::move(library);
+  code->library = std::move(library);
+  p.code = std::move(code);
   plugins_.emplace(p.name, std::move(p));
 }
 

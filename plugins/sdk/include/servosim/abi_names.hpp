@@ -35,12 +35,14 @@ inline const char* param_type_name(int32_t type) {
     case SERVOSIM_PARAM_STRING: return "string";
     case SERVOSIM_PARAM_NUMBER_LIST: return "number list";
     case SERVOSIM_PARAM_STRING_LIST: return "string list";
+    case SERVOSIM_PARAM_INTEGER_LIST: return "integer list";
+    case SERVOSIM_PARAM_CHOICE: return "choice";
     default: return "unknown";
   }
 }
 
 inline bool is_known_param_type(int32_t type) {
-  return type >= SERVOSIM_PARAM_NUMBER && type <= SERVOSIM_PARAM_STRING_LIST;
+  return type >= SERVOSIM_PARAM_NUMBER && type <= SERVOSIM_PARAM_CHOICE;
 }
 
 }  // namespace servosim::sdk

@@ -6,17 +6,23 @@
 //     explicit MySensor(const servosim::sdk::Context& ctx);
 //     int dimension() const override;
 //     std::string feature_name(int row) const override;
-//     void measure(servosim::sdk::At at, servosim::sdk::SensorOutput& out) override;
+//     void measure(const servosim::sdk::Request& request, servosim::sdk::SensorOutput& out) override;
 //   };
 //   SERVOSIM_SENSOR_PLUGIN(MySensor, "my_sensor", "1.0", "what it does",
-//                          SERVOSIM_PARAM_NUMBER("gain", "0.5", "the gain"),
+//                          SERVOSIM_PARAM_NUMBER("gain", "0.5", "the gain").above(0.0),
+//                          SERVOSIM_PARAM_CHOICE("mode", "fast", "fast|exact", "how to measure"),
 //                          SERVOSIM_PARAM_STRING("target", SERVOSIM_REQUIRED, "target name"));
 //
 // and the same with servosim::sdk::Controller / SERVOSIM_CONTROLLER_PLUGIN.
-// The macro defines the descriptor and the extern "C" entry point; its
-// trampolines catch every exception (STYLE.md rule 7): servosim::sdk::Error
-// gives its own status, std::invalid_argument gives SERVOSIM_BAD_PARAMETER,
-// anything else SERVOSIM_ERROR, each with its message in last_error.
+// The macro defines the descriptor and the extern "C" entry point. Its
+// trampolines catch every exception, since none may cross the ABI
+// (docs/plugins.md, "Errors"):
+//   servosim::sdk::Error           its own status;
+//   std::invalid_argument          SERVOSIM_BAD_PARAMETER while the instance
+//                                  is created (the scene's fault), SERVOSIM_ERROR
+//                                  in every later call;
+//   anything else                  SERVOSIM_ERROR;
+// each with its message in last_error.
 //
 // Header-only. Build plugins with -fvisibility=hidden (servosim_add_plugin
 // does) so that the entry point is the library's only exported symbol.
@@ -61,6 +67,14 @@ enum class GeometryKind : int32_t {
   Sphere = SERVOSIM_GEOMETRY_SPHERE
 };
 
+enum class FeatureKind : int32_t {
+  Generic = SERVOSIM_FEATURE_GENERIC,
+  ImageX = SERVOSIM_FEATURE_IMAGE_X,
+  ImageY = SERVOSIM_FEATURE_IMAGE_Y
+};
+
+enum class ImageUnits : int32_t { Normalized = SERVOSIM_IMAGE_NORMALIZED, Pixels = SERVOSIM_IMAGE_PIXELS };
+
 // Throw from a plugin to choose the status the host sees:
 //   throw servosim::sdk::Error(SERVOSIM_FEATURE_LOST, "point 3 left the image");
 class Error : public std::runtime_error {
@@ -70,6 +84,46 @@ class Error : public std::runtime_error {
 
  private:
   servosim_status status_;
+};
+
+// A parameter declaration for the registration macros, built at compile
+// time: SERVOSIM_PARAM_NUMBER("gain", "0.5", "doc").above(0.0).below(10.0),
+// SERVOSIM_PARAM_NUMBER_LIST("v", "[0, 0, 0]", "doc").items(3). The host
+// checks a scene's value against all of it (type, choices, bounds, length)
+// before create(), at the value's line.
+class ParamSpec {
+ public:
+  constexpr ParamSpec(int32_t type, const char* name, const char* default_value, const char* doc,
+                      const char* choices = nullptr)
+      : spec_{static_cast<uint32_t>(sizeof(servosim_param_spec)), type, name, default_value, doc, choices, 0, 0, 0,
+              0.0, 0.0} {}
+  constexpr ParamSpec min(double v) const { return bound(SERVOSIM_PARAM_HAS_MIN, v, true); }    // >= v
+  constexpr ParamSpec above(double v) const {                                                    // > v
+    return bound(SERVOSIM_PARAM_HAS_MIN | SERVOSIM_PARAM_MIN_EXCLUSIVE, v, true);
+  }
+  constexpr ParamSpec max(double v) const { return bound(SERVOSIM_PARAM_HAS_MAX, v, false); }   // <= v
+  constexpr ParamSpec below(double v) const {                                                    // < v
+    return bound(SERVOSIM_PARAM_HAS_MAX | SERVOSIM_PARAM_MAX_EXCLUSIVE, v, false);
+  }
+  constexpr ParamSpec items(int32_t n) const { return items(n, n); }  // lists: exactly n items
+  constexpr ParamSpec items(int32_t at_least, int32_t at_most) const {
+    ParamSpec p = *this;
+    p.spec_.min_items = at_least;
+    p.spec_.max_items = at_most;
+    return p;
+  }
+  constexpr operator servosim_param_spec() const { return spec_; }  // NOLINT: used in the macros' arrays
+
+ private:
+  constexpr ParamSpec bound(int32_t flags, double v, bool lower) const {
+    ParamSpec p = *this;
+    const int32_t mask = lower ? (SERVOSIM_PARAM_HAS_MIN | SERVOSIM_PARAM_MIN_EXCLUSIVE)
+                               : (SERVOSIM_PARAM_HAS_MAX | SERVOSIM_PARAM_MAX_EXCLUSIVE);
+    p.spec_.flags = (p.spec_.flags & ~mask) | flags;
+    (lower ? p.spec_.min_value : p.spec_.max_value) = v;
+    return p;
+  }
+  servosim_param_spec spec_;
 };
 
 // A target's tagged geometry, copied out of the host: points in the frame of
@@ -92,45 +146,56 @@ struct RayHit {
 };
 
 // What a plugin instance is given: its parameters, typed, with the declared
-// defaults filled in and checked once at creation; and the host's services
-// with C++ types. The SDK keeps the Context alive, at a fixed address, for the
-// whole life of the instance: keeping a reference to it is fine.
+// defaults filled in and checked once at creation; its seed; and the host's
+// services with C++ types. The SDK keeps the Context alive, at a fixed
+// address, for the whole life of the instance: keeping a reference to it is
+// fine.
 class Context {
  public:
-  using Value = std::variant<double, int64_t, bool, std::string, std::vector<double>, std::vector<std::string>>;
+  using Value = std::variant<double, int64_t, bool, std::string, std::vector<double>, std::vector<std::string>,
+                             std::vector<int64_t>>;
 
-  // Throws Error(SERVOSIM_BAD_PARAMETER) naming the parameter, the expected
-  // type and the value for an unknown key, a duplicate, a missing required
-  // parameter or a value of the wrong type. host may be NULL (no services).
+  // Throws Error(SERVOSIM_BAD_PARAMETER) naming the parameter and what was
+  // expected for an unknown key, a duplicate, a missing required parameter
+  // or a value that its declaration refuses (sdk::check_value). host may be
+  // NULL (no services). params are walked by their struct_size.
   Context(const servosim_host* host, std::string plugin_name, std::string instance_name,
-          const servosim_param_spec* specs, int32_t spec_count, const servosim_param* params, int32_t param_count);
+          const servosim_param_spec* specs, int32_t spec_count, const servosim_param* params, int32_t param_count,
+          uint64_t seed = 0);
 
   const std::string& plugin_name() const { return plugin_name_; }
   const std::string& instance_name() const { return instance_name_; }
+  // This instance's seed (servosim_create_info::seed): seed every random
+  // generator with it, so that the scene's seed decides every draw.
+  uint64_t seed() const { return seed_; }
 
   // Typed parameters. Reading an undeclared key, or a key with another
   // type than declared, is a bug of the plugin: Error(SERVOSIM_ERROR).
-  // number() also reads integer parameters.
+  // number() also reads integer parameters; string() also reads a choice.
   double number(const std::string& key) const;
   int64_t integer(const std::string& key) const;
   bool boolean(const std::string& key) const;
   const std::string& string(const std::string& key) const;
   const std::vector<double>& numbers(const std::string& key) const;
   const std::vector<std::string>& strings(const std::string& key) const;
+  const std::vector<int64_t>& integers(const std::string& key) const;
+  // A choice parameter: the index of the chosen value in the declared
+  // "a|b|c" (0 for a), and its text.
+  int choice(const std::string& key) const;
   // True when the scene gave the parameter, false when it has its default.
   bool given(const std::string& key) const;
 
-  // Host services. A failing service throws Error with the host's status.
-  // An empty frame or camera name means this instance's own (a sensor's
-  // `camera` in the scene).
+  // Host services. A failing or absent service throws Error with the host's
+  // status. An empty frame or camera name means this instance's own (a
+  // sensor's frame in the scene).
   double time() const;
   void log(LogLevel level, const std::string& message) const;
   Pose frame_pose(const std::string& frame, At at = At::Current) const;  // wMf
   TargetGeometry target_geometry(const std::string& target) const;
   CameraModel camera_model(const std::string& camera = {}) const;       // the controller's model
   CameraModel true_camera_model(const std::string& camera = {}) const;  // the world's truth
-  // The first hit along the unit `direction` from `origin` (world frame), or
-  // nullopt when nothing is hit within max_distance.
+  // The first hit along `direction` (world frame, any non-zero length) from
+  // `origin`, or nullopt when nothing is hit within max_distance.
   std::optional<RayHit> cast_ray(const Vector3& origin, const Vector3& direction, double max_distance) const;
 
   // The raw services, for what the SDK does not wrap. May be NULL.
@@ -141,22 +206,55 @@ class Context {
     int32_t type = 0;
     Value value;
     bool given = false;
+    int choice = -1;
   };
   const Entry& entry(const std::string& key, int32_t wanted) const;
-  const servosim_host& services(const char* service, bool present) const;
+  template <typename F>
+  F service(F servosim_host::*member, std::size_t end, const char* name) const;
   [[noreturn]] void service_failed(const std::string& call, int32_t status) const;
   CameraModel camera(const std::string& camera, int32_t truth) const;
 
   const servosim_host* host_;
   std::string plugin_name_;
   std::string instance_name_;
+  uint64_t seed_;
   std::map<std::string, Entry> params_;
 };
 
+// What one row of s is (servosim_feature_info). A sensor whose rows are image
+// points declares it, so that the host draws them (per camera, in the right
+// units) without guessing from names.
+struct FeatureInfo {
+  std::string name;        // short column name, [A-Za-z0-9_]+
+  double period = 0.0;     // 2*pi, pi for angles; 0 otherwise
+  FeatureKind kind = FeatureKind::Generic;
+  int point = -1;          // ImageX / ImageY: the point's index, shared by its x and y rows
+  ImageUnits units = ImageUnits::Normalized;
+};
+
+// The x (or y) row of image point `point`.
+inline FeatureInfo image_x(std::string name, int point, ImageUnits units = ImageUnits::Normalized) {
+  return FeatureInfo{std::move(name), 0.0, FeatureKind::ImageX, point, units};
+}
+inline FeatureInfo image_y(std::string name, int point, ImageUnits units = ImageUnits::Normalized) {
+  return FeatureInfo{std::move(name), 0.0, FeatureKind::ImageY, point, units};
+}
+
+// What the host asks of one measure() (servosim_measure_request).
+struct Request {
+  At at = At::Current;  // the configuration whose frames the services report
+  bool for_s_star = false;  // measuring s*: at Desired computed from the desired pose; at Current
+                            // learned (the host has put the controlled frame at its desired pose)
+  int64_t iteration = -1;   // -1 while the run is set up
+  double time = 0.0;
+};
+
 // The host's buffers for one measurement, as Eigen views (row-major k x 6).
-// Before measure() runs the SDK sets s, L_hat (and L_true) to zero and every
-// valid flag to 1: a sensor clears the flags of rows it could not measure.
-struct SensorOutput {
+// Before measure() runs the SDK sets s and L_hat to zero and every valid
+// flag to 1: a sensor clears the flags of rows it could not measure. Writing
+// the exact matrix through L_true() declares that the sensor gives it.
+class SensorOutput {
+ public:
   using Vector = Eigen::Map<Eigen::VectorXd>;
   using Matrix = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>>;
   using Flags = Eigen::Map<Eigen::Matrix<uint8_t, Eigen::Dynamic, 1>>;
@@ -165,17 +263,34 @@ struct SensorOutput {
       : k(raw.k),
         s(raw.s, raw.k),
         L_hat(raw.L_hat, raw.k, 6),
-        L_true(raw.L_true, raw.L_true ? raw.k : 0, 6),
-        valid(raw.valid, raw.k) {}
+        valid(raw.valid, raw.k),
+        L_true_(raw.L_true, raw.L_true ? raw.k : 0, 6),
+        raw_(raw) {}
 
   int k;
   Vector s;
   Matrix L_hat;
-  Matrix L_true;  // 0 rows when the host does not ask for it
   Flags valid;
 
-  bool wants_L_true() const { return L_true.rows() == k && k > 0; }
+  // True when the host gave a buffer for the exact matrix (it does not always
+  // need it: skip computing it then).
+  bool wants_L_true() const { return raw_.L_true != nullptr && k > 0; }
+  // The exact interaction matrix (k x 6, zero at first), for the host's
+  // stability diagnostics only; calling this declares it given. Throws
+  // Error(SERVOSIM_ERROR) unless wants_L_true().
+  Matrix& L_true() {
+    if (!wants_L_true()) throw Error(SERVOSIM_ERROR, "L_true(): the host gave no buffer (check wants_L_true())");
+    if (SERVOSIM_HAS_FIELD(&raw_, servosim_sensor_output, has_L_true)) raw_.has_L_true = 1;
+    return L_true_;
+  }
+  bool has_L_true() const {
+    return SERVOSIM_HAS_FIELD(&raw_, servosim_sensor_output, has_L_true) && raw_.has_L_true != 0;
+  }
   void set_valid(int row, bool is_valid) { valid(row) = is_valid ? 1 : 0; }
+
+ private:
+  Matrix L_true_;
+  servosim_sensor_output& raw_;
 };
 
 // The controller's inputs as read-only Eigen views; see servosim_controller_input.
@@ -223,8 +338,10 @@ struct ControllerInput {
   }
 };
 
-// The controller's outputs: the twist v (zero before compute() runs) and,
-// optionally, the combination matrix C (6 x k) through set_C().
+// The controller's outputs: the twist v (zero before compute() runs); the
+// control matrix D (6 x k) of the law as applied, v = -lambda D (s - s*),
+// through set_D(); and the rank and condition number of the matrix the law
+// is built on, through set_rank().
 class ControllerOutput {
  public:
   ControllerOutput(servosim_controller_output& raw, int k) : v(raw.v), raw_(raw), k_(k) {}
@@ -232,15 +349,23 @@ class ControllerOutput {
   Eigen::Map<Vector6> v;
 
   template <typename Derived>
-  void set_C(const Eigen::MatrixBase<Derived>& C) {
-    if (C.rows() != 6 || C.cols() != k_)
-      throw Error(SERVOSIM_ERROR, "set_C: C must be 6 x " + std::to_string(k_) + ", got " +
-                                      std::to_string(C.rows()) + " x " + std::to_string(C.cols()));
-    if (!raw_.C && k_ > 0) throw Error(SERVOSIM_ERROR, "set_C: the host gave no buffer for C");
-    Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(raw_.C, 6, k_) = C;
-    raw_.has_C = 1;
+  void set_D(const Eigen::MatrixBase<Derived>& D) {
+    if (D.rows() != 6 || D.cols() != k_)
+      throw Error(SERVOSIM_ERROR, "set_D: the control matrix D must be 6 x " + std::to_string(k_) + ", got " +
+                                      std::to_string(D.rows()) + " x " + std::to_string(D.cols()));
+    if (!SERVOSIM_HAS_FIELD(&raw_, servosim_controller_output, has_D)) return;  // an older host: not wanted
+    if (!raw_.D && k_ > 0) throw Error(SERVOSIM_ERROR, "set_D: the host gave no buffer for D");
+    Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(raw_.D, 6, k_) = D;
+    raw_.has_D = 1;
   }
-  bool has_C() const { return raw_.has_C != 0; }
+  bool has_D() const { return SERVOSIM_HAS_FIELD(&raw_, servosim_controller_output, has_D) && raw_.has_D != 0; }
+
+  // rank >= 0; cond >= 1 or +inf.
+  void set_rank(int rank, double cond) {
+    if (!SERVOSIM_HAS_FIELD(&raw_, servosim_controller_output, cond)) return;
+    raw_.rank = rank;
+    raw_.cond = cond;
+  }
 
  private:
   servosim_controller_output& raw_;
@@ -257,14 +382,24 @@ class Sensor {
   // 2*pi for a row that is an angle, pi for an orientation modulo pi, 0 for
   // an ordinary value: the host wraps s - s* into (-period/2, period/2].
   virtual double feature_period(int /*row*/) const { return 0.0; }
-  // s and L at `at` (At::Desired: s* and L at s*). Throw
+  // Everything about a row; by default its name and period. Override to
+  // declare image points (image_x / image_y).
+  virtual FeatureInfo feature_info(int row) const {
+    FeatureInfo info;
+    info.name = feature_name(row);
+    info.period = feature_period(row);
+    return info;
+  }
+  // s and L as the request says (request.at, request.for_s_star). Throw
   // Error(SERVOSIM_FEATURE_LOST, ...) when nothing can be measured.
-  virtual void measure(At at, SensorOutput& out) = 0;
+  virtual void measure(const Request& request, SensorOutput& out) = 0;
 };
 
 class Controller {
  public:
   virtual ~Controller() = default;
+  // Throw Error(SERVOSIM_SINGULAR, ...) when the matrix the law is built on is
+  // singular by the controller's threshold: the host stops the run.
   virtual void compute(const ControllerInput& in, ControllerOutput& out) = 0;
 };
 
@@ -273,12 +408,14 @@ class Controller {
 
 inline Context::Context(const servosim_host* host, std::string plugin_name, std::string instance_name,
                         const servosim_param_spec* specs, int32_t spec_count, const servosim_param* params,
-                        int32_t param_count)
-    : host_(host), plugin_name_(std::move(plugin_name)), instance_name_(std::move(instance_name)) {
+                        int32_t param_count, uint64_t seed)
+    : host_(host), plugin_name_(std::move(plugin_name)), instance_name_(std::move(instance_name)), seed_(seed) {
   const std::string who = "plugin '" + plugin_name_ + "'";
   if (spec_count < 0 || (spec_count > 0 && !specs)) throw Error(SERVOSIM_ERROR, who + ": invalid parameter specs");
   if (param_count < 0 || (param_count > 0 && !params))
     throw Error(SERVOSIM_ERROR, who + ": invalid parameter array (count " + std::to_string(param_count) + ")");
+  if (param_count > 0 && params->struct_size < SERVOSIM_FIELD_END(servosim_param, value))
+    throw Error(SERVOSIM_ERROR, who + ": parameter array of " + std::to_string(params->struct_size) + "-byte entries");
 
   std::string declared;
   for (int32_t i = 0; i < spec_count; ++i) {
@@ -293,13 +430,14 @@ inline Context::Context(const servosim_host* host, std::string plugin_name, std:
 
   std::map<std::string, const char*> given;
   for (int32_t i = 0; i < param_count; ++i) {
-    if (!params[i].key || !params[i].value)
+    const servosim_param& p = *SERVOSIM_ELEMENT(servosim_param, params, i);
+    if (!p.key || !p.value)
       throw Error(SERVOSIM_BAD_PARAMETER, who + ": parameter " + std::to_string(i) + " has a NULL key or value");
-    if (!find_spec(params[i].key))
-      throw Error(SERVOSIM_BAD_PARAMETER, "unknown parameter '" + std::string(params[i].key) + "' of " + who +
+    if (!find_spec(p.key))
+      throw Error(SERVOSIM_BAD_PARAMETER, "unknown parameter '" + std::string(p.key) + "' of " + who +
                                               (spec_count ? "; it takes: " + declared : "; it takes none"));
-    if (!given.emplace(params[i].key, params[i].value).second)
-      throw Error(SERVOSIM_BAD_PARAMETER, "parameter '" + std::string(params[i].key) + "' of " + who + " is given twice");
+    if (!given.emplace(p.key, p.value).second)
+      throw Error(SERVOSIM_BAD_PARAMETER, "parameter '" + std::string(p.key) + "' of " + who + " is given twice");
   }
 
   for (int32_t i = 0; i < spec_count; ++i) {
@@ -311,46 +449,28 @@ inline Context::Context(const servosim_host* host, std::string plugin_name, std:
       throw Error(SERVOSIM_BAD_PARAMETER, "missing required parameter '" + name + "' (" +
                                               param_type_name(spec.type) + ") of " + who);
     const std::string text = is_given ? it->second : spec.default_value;
-    const auto bad = [&]() -> Error {
+    if (const std::string problem = check_value(spec, text); !problem.empty()) {
       if (!is_given)  // the plugin's own declaration is wrong
-        return Error(SERVOSIM_ERROR, "parameter '" + name + "' of " + who + ": its default '" + text + "' is not " +
-                                         expected_form(spec.type));
-      return Error(SERVOSIM_BAD_PARAMETER, "parameter '" + name + "' of " + who + ": expected " +
-                                               expected_form(spec.type) + ", got '" + text + "'");
-    };
+        throw Error(SERVOSIM_ERROR, "parameter '" + name + "' of " + who + ": its default is wrong: " + problem);
+      throw Error(SERVOSIM_BAD_PARAMETER, "parameter '" + name + "' of " + who + ": " + problem);
+    }
     Entry e;
     e.type = spec.type;
     e.given = is_given;
     switch (spec.type) {
-      case SERVOSIM_PARAM_NUMBER: {
-        const auto v = parse_number(text);
-        if (!v) throw bad();
-        e.value = *v;
-        break;
-      }
-      case SERVOSIM_PARAM_INTEGER: {
-        const auto v = parse_integer(text);
-        if (!v) throw bad();
-        e.value = *v;
-        break;
-      }
-      case SERVOSIM_PARAM_BOOL: {
-        const auto v = parse_bool(text);
-        if (!v) throw bad();
-        e.value = *v;
-        break;
-      }
+      case SERVOSIM_PARAM_NUMBER: e.value = *parse_number(text); break;
+      case SERVOSIM_PARAM_INTEGER: e.value = *parse_integer(text); break;
+      case SERVOSIM_PARAM_BOOL: e.value = *parse_bool(text); break;
       case SERVOSIM_PARAM_STRING: e.value = text; break;
-      case SERVOSIM_PARAM_NUMBER_LIST: {
-        auto v = parse_number_list(text);
-        if (!v) throw bad();
-        e.value = std::move(*v);
-        break;
-      }
-      case SERVOSIM_PARAM_STRING_LIST: {
-        auto v = parse_string_list(text);
-        if (!v) throw bad();
-        e.value = std::move(*v);
+      case SERVOSIM_PARAM_NUMBER_LIST: e.value = *parse_number_list(text); break;
+      case SERVOSIM_PARAM_STRING_LIST: e.value = *parse_string_list(text); break;
+      case SERVOSIM_PARAM_INTEGER_LIST: e.value = *parse_integer_list(text); break;
+      case SERVOSIM_PARAM_CHOICE: {
+        const std::string chosen(detail::trim(text));
+        const auto choices = split_choices(spec.choices);
+        for (std::size_t c = 0; c < choices.size(); ++c)
+          if (choices[c] == chosen) e.choice = static_cast<int>(c);
+        e.value = chosen;
         break;
       }
       default:
@@ -365,11 +485,12 @@ inline const Context::Entry& Context::entry(const std::string& key, int32_t want
   const auto it = params_.find(key);
   if (it == params_.end())
     throw Error(SERVOSIM_ERROR, "plugin '" + plugin_name_ + "' reads parameter '" + key + "', which it does not declare");
-  const bool ok = it->second.type == wanted ||
-                  (wanted == SERVOSIM_PARAM_NUMBER && it->second.type == SERVOSIM_PARAM_INTEGER);
+  const int32_t type = it->second.type;
+  const bool ok = type == wanted || (wanted == SERVOSIM_PARAM_NUMBER && type == SERVOSIM_PARAM_INTEGER) ||
+                  (wanted == SERVOSIM_PARAM_STRING && type == SERVOSIM_PARAM_CHOICE);
   if (!ok)
     throw Error(SERVOSIM_ERROR, "plugin '" + plugin_name_ + "' reads parameter '" + key + "' (declared " +
-                                    param_type_name(it->second.type) + ") as " + param_type_name(wanted));
+                                    param_type_name(type) + ") as " + param_type_name(wanted));
   return it->second;
 }
 
@@ -393,6 +514,10 @@ inline const std::vector<double>& Context::numbers(const std::string& key) const
 inline const std::vector<std::string>& Context::strings(const std::string& key) const {
   return std::get<std::vector<std::string>>(entry(key, SERVOSIM_PARAM_STRING_LIST).value);
 }
+inline const std::vector<int64_t>& Context::integers(const std::string& key) const {
+  return std::get<std::vector<int64_t>>(entry(key, SERVOSIM_PARAM_INTEGER_LIST).value);
+}
+inline int Context::choice(const std::string& key) const { return entry(key, SERVOSIM_PARAM_CHOICE).choice; }
 inline bool Context::given(const std::string& key) const {
   const auto it = params_.find(key);
   if (it == params_.end())
@@ -400,11 +525,15 @@ inline bool Context::given(const std::string& key) const {
   return it->second.given;
 }
 
-inline const servosim_host& Context::services(const char* service, bool present) const {
-  if (!host_ || !present)
-    throw Error(SERVOSIM_ERROR, "plugin '" + plugin_name_ + "': the host offers no '" + service + "' service");
-  return *host_;
+// The service `member` of the host's table, present only when the table is
+// long enough to hold it (a host of an older revision lacks the newer ones).
+template <typename F>
+F Context::service(F servosim_host::*member, std::size_t end, const char* name) const {
+  if (!host_ || host_->struct_size < end || !(host_->*member))
+    throw Error(SERVOSIM_ERROR, "plugin '" + plugin_name_ + "': the host offers no '" + name + "' service");
+  return host_->*member;
 }
+#define SERVOSIM_SDK_SERVICE_(name) service(&servosim_host::name, SERVOSIM_FIELD_END(servosim_host, name), #name)
 
 inline void Context::service_failed(const std::string& call, int32_t status) const {
   const auto s = (status == SERVOSIM_OK) ? SERVOSIM_ERROR : static_cast<servosim_status>(status);
@@ -412,19 +541,17 @@ inline void Context::service_failed(const std::string& call, int32_t status) con
                      " failed (" + status_name(status) + ")");
 }
 
-inline double Context::time() const {
-  const servosim_host& h = services("time", host_ && host_->time);
-  return h.time(h.context);
-}
+inline double Context::time() const { return SERVOSIM_SDK_SERVICE_(time)(host_->context); }
 
 inline void Context::log(LogLevel level, const std::string& message) const {
-  if (host_ && host_->log) host_->log(host_->context, static_cast<int32_t>(level), message.c_str());
+  if (host_ && host_->struct_size >= SERVOSIM_FIELD_END(servosim_host, log) && host_->log)
+    host_->log(host_->context, static_cast<int32_t>(level), message.c_str());
 }
 
 inline Pose Context::frame_pose(const std::string& frame, At at) const {
-  const servosim_host& h = services("frame_pose", host_ && host_->frame_pose);
+  const auto fn = SERVOSIM_SDK_SERVICE_(frame_pose);
   double m[12];
-  const int32_t status = h.frame_pose(h.context, frame.empty() ? nullptr : frame.c_str(), static_cast<int32_t>(at), m);
+  const int32_t status = fn(host_->context, frame.empty() ? nullptr : frame.c_str(), static_cast<int32_t>(at), m);
   if (status != SERVOSIM_OK)
     service_failed("frame_pose(" + (frame.empty() ? std::string("own frame") : "'" + frame + "'") +
                        (at == At::Desired ? ", desired)" : ", current)"),
@@ -438,10 +565,11 @@ inline Pose Context::frame_pose(const std::string& frame, At at) const {
 }
 
 inline TargetGeometry Context::target_geometry(const std::string& target) const {
-  const servosim_host& h = services("target_geometry", host_ && host_->target_geometry);
+  const auto fn = SERVOSIM_SDK_SERVICE_(target_geometry);
   servosim_geometry g{};
+  g.struct_size = sizeof(g);
   const std::string call = "target_geometry('" + target + "')";
-  const int32_t status = h.target_geometry(h.context, target.c_str(), &g);
+  const int32_t status = fn(host_->context, target.c_str(), &g);
   if (status != SERVOSIM_OK) service_failed(call, status);
   TargetGeometry out;
   int32_t points = g.count;
@@ -463,12 +591,13 @@ inline TargetGeometry Context::target_geometry(const std::string& target) const 
 }
 
 inline CameraModel Context::camera(const std::string& camera, int32_t truth) const {
-  const servosim_host& h = services("camera_model", host_ && host_->camera_model);
+  const auto fn = SERVOSIM_SDK_SERVICE_(camera_model);
   servosim_camera_model m{};
-  const int32_t status = h.camera_model(h.context, camera.empty() ? nullptr : camera.c_str(), truth, &m);
+  m.struct_size = sizeof(m);
+  const int32_t status = fn(host_->context, camera.empty() ? nullptr : camera.c_str(), truth, &m);
   if (status != SERVOSIM_OK)
     service_failed(std::string(truth ? "true_camera_model(" : "camera_model(") +
-                       (camera.empty() ? std::string("own camera") : "'" + camera + "'") + ")",
+                       (camera.empty() ? std::string("own frame") : "'" + camera + "'") + ")",
                    status);
   return CameraModel{m.fx, m.fy, m.cx, m.cy, m.width, m.height};
 }
@@ -478,17 +607,22 @@ inline CameraModel Context::true_camera_model(const std::string& camera_name) co
 
 inline std::optional<RayHit> Context::cast_ray(const Vector3& origin, const Vector3& direction,
                                                double max_distance) const {
-  const servosim_host& h = services("cast_ray", host_ && host_->cast_ray);
-  const double o[3] = {origin.x(), origin.y(), origin.z()};
-  const double d[3] = {direction.x(), direction.y(), direction.z()};
-  double n[3] = {0, 0, 0};
-  RayHit hit;
-  const int32_t status = h.cast_ray(h.context, o, d, max_distance, &hit.distance, n);
+  const auto fn = SERVOSIM_SDK_SERVICE_(cast_ray);
+  servosim_ray ray{};
+  ray.struct_size = sizeof(ray);
+  for (int i = 0; i < 3; ++i) {
+    ray.origin[i] = origin(i);
+    ray.direction[i] = direction(i);
+  }
+  ray.max_distance = max_distance;
+  servosim_ray_hit h{};
+  h.struct_size = sizeof(h);
+  const int32_t status = fn(host_->context, &ray, &h);
   if (status == SERVOSIM_FEATURE_LOST) return std::nullopt;
   if (status != SERVOSIM_OK) service_failed("cast_ray", status);
-  hit.normal = Vector3(n[0], n[1], n[2]);
-  return hit;
+  return RayHit{h.distance, Vector3(h.normal[0], h.normal[1], h.normal[2])};
 }
+#undef SERVOSIM_SDK_SERVICE_
 
 // ---------------------------------------------------------------------------
 // Trampolines: the C entry points the macros put in the descriptor.
@@ -507,9 +641,13 @@ inline void set_message(std::string& target, const char* message) noexcept {
   }
 }
 
+// When the exception was thrown: std::invalid_argument means the scene's
+// fault (SERVOSIM_BAD_PARAMETER) only while the instance is created.
+enum class Phase { Create, Call };
+
 // Runs f; turns any exception into a status and a message.
 template <typename F>
-servosim_status guarded(std::string& message, F&& f) noexcept {
+servosim_status guarded(std::string& message, Phase phase, F&& f) noexcept {
   try {
     f();
     message.clear();
@@ -520,7 +658,7 @@ servosim_status guarded(std::string& message, F&& f) noexcept {
     return (s > SERVOSIM_OK && s <= SERVOSIM_SINGULAR) ? e.status() : SERVOSIM_ERROR;
   } catch (const std::invalid_argument& e) {
     set_message(message, e.what());
-    return SERVOSIM_BAD_PARAMETER;
+    return phase == Phase::Create ? SERVOSIM_BAD_PARAMETER : SERVOSIM_ERROR;
   } catch (const std::exception& e) {
     set_message(message, e.what());
     return SERVOSIM_ERROR;
@@ -540,12 +678,11 @@ inline void write_error(char* buffer, size_t size, const std::string& message) n
 inline void check_host(const servosim_host* host, const char* plugin) {
   const std::string who = "plugin '" + std::string(plugin) + "'";
   if (!host) throw Error(SERVOSIM_ERROR, who + ": create() got no host services");
+  if (host->struct_size < SERVOSIM_FIELD_END(servosim_host, context))
+    throw Error(SERVOSIM_ERROR, who + ": host services struct of " + std::to_string(host->struct_size) + " bytes");
   if (host->abi_version != SERVOSIM_ABI_VERSION)
     throw Error(SERVOSIM_ERROR, who + ": host ABI version " + std::to_string(host->abi_version) +
                                     ", the plugin was built for " + std::to_string(SERVOSIM_ABI_VERSION));
-  if (host->struct_size < sizeof(servosim_host))
-    throw Error(SERVOSIM_ERROR, who + ": host services struct is " + std::to_string(host->struct_size) +
-                                    " bytes, the plugin needs " + std::to_string(sizeof(servosim_host)));
 }
 
 template <typename Info>
@@ -563,15 +700,18 @@ Instance<Info>* instance(void* self) {
 }
 
 template <typename Info>
-servosim_status create(const servosim_host* host, const char* instance_name, const servosim_param* params,
-                       int32_t param_count, void** out_self, char* error, size_t error_size) noexcept {
+servosim_status create(const servosim_create_info* info, void** out_self, char* error, size_t error_size) noexcept {
   std::string message;
-  const servosim_status status = guarded(message, [&] {
+  const servosim_status status = guarded(message, Phase::Create, [&] {
     if (!out_self) throw Error(SERVOSIM_ERROR, "create: out_self is NULL");
     *out_self = nullptr;
-    check_host(host, Info::name);
-    auto made = std::make_unique<Instance<Info>>(Context(host, Info::name, instance_name ? instance_name : "",
-                                                         Info::specs, Info::spec_count, params, param_count));
+    if (!info || info->struct_size < SERVOSIM_FIELD_END(servosim_create_info, param_count))
+      throw Error(SERVOSIM_ERROR, "create: no or too short servosim_create_info");
+    check_host(info->host, Info::name);
+    const uint64_t seed = SERVOSIM_HAS_FIELD(info, servosim_create_info, seed) ? info->seed : 0;
+    auto made = std::make_unique<Instance<Info>>(Context(info->host, Info::name,
+                                                         info->instance_name ? info->instance_name : "", Info::specs,
+                                                         Info::spec_count, info->params, info->param_count, seed));
     made->object = std::make_unique<typename Info::Type>(static_cast<const Context&>(made->context));
     *out_self = made.release();
   });
@@ -594,7 +734,7 @@ int32_t dimension(void* self) noexcept {
   if (!self) return -1;
   auto* in = instance<Info>(self);
   int32_t k = -1;
-  const servosim_status status = guarded(in->last_error, [&] {
+  const servosim_status status = guarded(in->last_error, Phase::Call, [&] {
     const int d = in->object->dimension();
     if (d < 0) throw Error(SERVOSIM_ERROR, "dimension() returned " + std::to_string(d));
     k = d;
@@ -603,59 +743,58 @@ int32_t dimension(void* self) noexcept {
 }
 
 template <typename Info>
-const char* feature_name(void* self, int32_t row) noexcept {
-  if (!self) return nullptr;
-  auto* in = instance<Info>(self);
-  const servosim_status status = guarded(in->last_error, [&] {
-    const int k = in->object->dimension();
-    if (row < 0 || row >= k)
-      throw Error(SERVOSIM_ERROR, "feature_name: row " + std::to_string(row) + " out of range [0, " +
-                                      std::to_string(k) + ")");
-    in->name_buffer = in->object->feature_name(row);
-  });
-  return status == SERVOSIM_OK ? in->name_buffer.c_str() : nullptr;
-}
-
-template <typename Info>
-double feature_period(void* self, int32_t row) noexcept {
-  const double failed = std::numeric_limits<double>::quiet_NaN();
-  if (!self) return failed;
-  auto* in = instance<Info>(self);
-  double period = failed;
-  const servosim_status status = guarded(in->last_error, [&] {
-    const int k = in->object->dimension();
-    if (row < 0 || row >= k)
-      throw Error(SERVOSIM_ERROR, "feature_period: row " + std::to_string(row) + " out of range [0, " +
-                                      std::to_string(k) + ")");
-    const double p = in->object->feature_period(row);
-    if (!(p >= 0.0) || !std::isfinite(p))
-      throw Error(SERVOSIM_ERROR, "feature_period(" + std::to_string(row) + ") returned " + std::to_string(p) +
-                                      ", expected a finite value >= 0");
-    period = p;
-  });
-  return status == SERVOSIM_OK ? period : failed;
-}
-
-template <typename Info>
-servosim_status measure(void* self, int32_t at, servosim_sensor_output* out) noexcept {
+servosim_status feature_info(void* self, int32_t row, servosim_feature_info* out) noexcept {
   if (!self) return SERVOSIM_ERROR;
   auto* in = instance<Info>(self);
-  return guarded(in->last_error, [&] {
-    if (!out) throw Error(SERVOSIM_ERROR, "measure: output is NULL");
-    if (at != SERVOSIM_AT_CURRENT && at != SERVOSIM_AT_DESIRED)
-      throw Error(SERVOSIM_ERROR, "measure: unknown 'at' " + std::to_string(at));
+  return guarded(in->last_error, Phase::Call, [&] {
+    if (!out || out->struct_size < SERVOSIM_FIELD_END(servosim_feature_info, name))
+      throw Error(SERVOSIM_ERROR, "feature_info: no or too short output struct");
+    const int k = in->object->dimension();
+    if (row < 0 || row >= k)
+      throw Error(SERVOSIM_ERROR, "feature_info: row " + std::to_string(row) + " out of range [0, " +
+                                      std::to_string(k) + ")");
+    FeatureInfo info = in->object->feature_info(row);
+    if (!(info.period >= 0.0) || !std::isfinite(info.period))
+      throw Error(SERVOSIM_ERROR, "feature_info(" + std::to_string(row) + "): period " +
+                                      std::to_string(info.period) + ", expected a finite value >= 0");
+    in->name_buffer = std::move(info.name);
+    out->name = in->name_buffer.c_str();
+    if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, period)) out->period = info.period;
+    if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, kind)) out->kind = static_cast<int32_t>(info.kind);
+    if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, point)) out->point = info.point;
+    if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, units)) out->units = static_cast<int32_t>(info.units);
+  });
+}
+
+template <typename Info>
+servosim_status measure(void* self, const servosim_measure_request* request, servosim_sensor_output* out) noexcept {
+  if (!self) return SERVOSIM_ERROR;
+  auto* in = instance<Info>(self);
+  return guarded(in->last_error, Phase::Call, [&] {
+    if (!request || request->struct_size < SERVOSIM_FIELD_END(servosim_measure_request, purpose))
+      throw Error(SERVOSIM_ERROR, "measure: no or too short request");
+    if (!out || out->struct_size < SERVOSIM_FIELD_END(servosim_sensor_output, valid))
+      throw Error(SERVOSIM_ERROR, "measure: no or too short output struct");
+    if (request->at != SERVOSIM_AT_CURRENT && request->at != SERVOSIM_AT_DESIRED)
+      throw Error(SERVOSIM_ERROR, "measure: unknown 'at' " + std::to_string(request->at));
     const int k = in->object->dimension();
     if (out->k != k)
       throw Error(SERVOSIM_ERROR, "measure: the host's buffers hold k = " + std::to_string(out->k) +
                                       " rows, the sensor's dimension is " + std::to_string(k));
     if (k > 0 && (!out->s || !out->L_hat || !out->valid))
       throw Error(SERVOSIM_ERROR, "measure: the host gave a NULL s, L_hat or valid buffer");
+    Request r;
+    r.at = static_cast<At>(request->at);
+    r.for_s_star = request->purpose == SERVOSIM_FOR_S_STAR;
+    if (SERVOSIM_HAS_FIELD(request, servosim_measure_request, iteration)) r.iteration = request->iteration;
+    if (SERVOSIM_HAS_FIELD(request, servosim_measure_request, time)) r.time = request->time;
+    if (SERVOSIM_HAS_FIELD(out, servosim_sensor_output, has_L_true)) out->has_L_true = 0;
     SensorOutput view(*out);
     view.s.setZero();
     view.L_hat.setZero();
-    view.L_true.setZero();
+    if (out->L_true) Eigen::Map<Eigen::MatrixXd>(out->L_true, k, 6).setZero();
     view.valid.setOnes();
-    in->object->measure(static_cast<At>(at), view);
+    in->object->measure(r, view);
   });
 }
 
@@ -663,8 +802,11 @@ template <typename Info>
 servosim_status compute(void* self, const servosim_controller_input* input, servosim_controller_output* out) noexcept {
   if (!self) return SERVOSIM_ERROR;
   auto* in = instance<Info>(self);
-  return guarded(in->last_error, [&] {
-    if (!input || !out) throw Error(SERVOSIM_ERROR, "compute: input or output is NULL");
+  return guarded(in->last_error, Phase::Call, [&] {
+    if (!input || input->struct_size < SERVOSIM_FIELD_END(servosim_controller_input, v_applied))
+      throw Error(SERVOSIM_ERROR, "compute: no or too short input struct");
+    if (!out || out->struct_size < SERVOSIM_FIELD_END(servosim_controller_output, v))
+      throw Error(SERVOSIM_ERROR, "compute: no or too short output struct");
     const servosim_controller_input& i = *input;
     if (i.k < 0 || i.k2 < 0)
       throw Error(SERVOSIM_ERROR, "compute: negative sizes k = " + std::to_string(i.k) + ", k2 = " +
@@ -677,7 +819,7 @@ servosim_status compute(void* self, const servosim_controller_input* input, serv
         if (!p) throw Error(SERVOSIM_ERROR, std::string("compute: the host gave a NULL ") + name);
     if (i.k2 > 0 && (!i.s2 || !i.L2)) throw Error(SERVOSIM_ERROR, "compute: the host gave a NULL s2 or L2");
     for (double& v : out->v) v = 0.0;
-    out->has_C = 0;
+    if (SERVOSIM_HAS_FIELD(out, servosim_controller_output, has_D)) out->has_D = 0;
     const ControllerInput view(i);
     ControllerOutput result(*out, i.k);
     in->object->compute(view, result);
@@ -703,14 +845,15 @@ servosim_plugin make_descriptor(const char* version, const char* description) {
   d.destroy = &destroy<Info>;
   d.last_error = &last_error<Info>;
   if constexpr (std::is_base_of_v<Sensor, T>) {
+    static const servosim_sensor_api sensor_api{static_cast<uint32_t>(sizeof(servosim_sensor_api)), &dimension<Info>,
+                                                &feature_info<Info>, &measure<Info>};
     d.kind = SERVOSIM_KIND_SENSOR;
-    d.sensor.dimension = &dimension<Info>;
-    d.sensor.feature_name = &feature_name<Info>;
-    d.sensor.feature_period = &feature_period<Info>;
-    d.sensor.measure = &measure<Info>;
+    d.sensor = &sensor_api;
   } else {
+    static const servosim_controller_api controller_api{static_cast<uint32_t>(sizeof(servosim_controller_api)),
+                                                        &compute<Info>};
     d.kind = SERVOSIM_KIND_CONTROLLER;
-    d.controller.compute = &compute<Info>;
+    d.controller = &controller_api;
   }
   return d;
 }
@@ -721,20 +864,27 @@ servosim_plugin make_descriptor(const char* version, const char* description) {
 // ---------------------------------------------------------------------------
 // Registration macros.
 
-// A parameter spec: SERVOSIM_PARAM_<TYPE>(name, default text or SERVOSIM_REQUIRED, doc).
+// A parameter spec: SERVOSIM_PARAM_<TYPE>(name, default text or SERVOSIM_REQUIRED, doc),
+// optionally followed by .min(x) .above(x) .max(x) .below(x) (numbers,
+// integers, their lists' items) or .items(n) / .items(min, max) (lists).
+// SERVOSIM_PARAM_CHOICE(name, default, "a|b|c", doc): exactly one of the choices.
 #define SERVOSIM_REQUIRED nullptr
 #define SERVOSIM_PARAM_NUMBER(name, default_value, doc) \
-  ::servosim_param_spec { name, ::SERVOSIM_PARAM_NUMBER, default_value, doc }
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_NUMBER, name, default_value, doc)
 #define SERVOSIM_PARAM_INTEGER(name, default_value, doc) \
-  ::servosim_param_spec { name, ::SERVOSIM_PARAM_INTEGER, default_value, doc }
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_INTEGER, name, default_value, doc)
 #define SERVOSIM_PARAM_BOOL(name, default_value, doc) \
-  ::servosim_param_spec { name, ::SERVOSIM_PARAM_BOOL, default_value, doc }
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_BOOL, name, default_value, doc)
 #define SERVOSIM_PARAM_STRING(name, default_value, doc) \
-  ::servosim_param_spec { name, ::SERVOSIM_PARAM_STRING, default_value, doc }
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_STRING, name, default_value, doc)
 #define SERVOSIM_PARAM_NUMBER_LIST(name, default_value, doc) \
-  ::servosim_param_spec { name, ::SERVOSIM_PARAM_NUMBER_LIST, default_value, doc }
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_NUMBER_LIST, name, default_value, doc)
 #define SERVOSIM_PARAM_STRING_LIST(name, default_value, doc) \
-  ::servosim_param_spec { name, ::SERVOSIM_PARAM_STRING_LIST, default_value, doc }
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_STRING_LIST, name, default_value, doc)
+#define SERVOSIM_PARAM_INTEGER_LIST(name, default_value, doc) \
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_INTEGER_LIST, name, default_value, doc)
+#define SERVOSIM_PARAM_CHOICE(name, default_value, choices, doc) \
+  ::servosim::sdk::ParamSpec(::SERVOSIM_PARAM_CHOICE, name, default_value, doc, choices)
 
 // SERVOSIM_SENSOR_PLUGIN(Class, "name", "version", "description", params...);
 // SERVOSIM_CONTROLLER_PLUGIN(Class, "name", "version", "description", params...);
@@ -743,7 +893,7 @@ servosim_plugin make_descriptor(const char* version, const char* description) {
 #define SERVOSIM_CONTROLLER_PLUGIN(...) SERVOSIM_SDK_DEFINE_PLUGIN_(Controller, __VA_ARGS__, SERVOSIM_SDK_PARAM_END_)
 
 #define SERVOSIM_SDK_PARAM_END_ \
-  ::servosim_param_spec { nullptr, 0, nullptr, nullptr }
+  ::servosim_param_spec {}
 
 #define SERVOSIM_SDK_DEFINE_PLUGIN_(Base, Class, plugin_name, plugin_version, plugin_description, ...)           \
   namespace {                                                                                                  \

@@ -8,6 +8,12 @@
 //   string       any text, as given
 //   number list  "[1, 2.5, 3]", "[]"       brackets required
 //   string list  "[a, 'b c', \"d, e\"]"     brackets required; items may be quoted
+//   integer list "[1, -2, 3]"              brackets required
+//   choice       one of the spec's '|'-separated choices, exactly
+//
+// check_value() applies a whole servosim_param_spec (type, choices, bounds,
+// list length); the host checks a scene's values with it before create()
+// and the SDK again inside the plugin, so both give the same answer.
 #pragma once
 
 #include <charconv>
@@ -97,6 +103,23 @@ inline std::optional<std::vector<double>> parse_number_list(std::string_view tex
   return values;
 }
 
+inline std::optional<std::vector<int64_t>> parse_integer_list(std::string_view text) {
+  const auto body = detail::list_body(text);
+  if (!body) return std::nullopt;
+  std::vector<int64_t> values;
+  if (body->empty()) return values;
+  std::string_view rest = *body;
+  while (true) {
+    const std::size_t comma = rest.find(',');
+    const auto value = parse_integer(rest.substr(0, comma));
+    if (!value) return std::nullopt;
+    values.push_back(*value);
+    if (comma == std::string_view::npos) break;
+    rest.remove_prefix(comma + 1);
+  }
+  return values;
+}
+
 inline std::optional<std::vector<std::string>> parse_string_list(std::string_view text) {
   const auto body = detail::list_body(text);
   if (!body) return std::nullopt;
@@ -136,6 +159,8 @@ inline const char* expected_form(int32_t type) {
     case SERVOSIM_PARAM_STRING: return "a string";
     case SERVOSIM_PARAM_NUMBER_LIST: return "a list of numbers, e.g. [1, 2.5]";
     case SERVOSIM_PARAM_STRING_LIST: return "a list of strings, e.g. [a, b]";
+    case SERVOSIM_PARAM_INTEGER_LIST: return "a list of integers, e.g. [1, 2]";
+    case SERVOSIM_PARAM_CHOICE: return "one of the declared choices";
     default: return "a value of an unknown type";
   }
 }
@@ -149,6 +174,8 @@ inline bool is_valid_value(int32_t type, std::string_view text) {
     case SERVOSIM_PARAM_STRING: return true;
     case SERVOSIM_PARAM_NUMBER_LIST: return parse_number_list(text).has_value();
     case SERVOSIM_PARAM_STRING_LIST: return parse_string_list(text).has_value();
+    case SERVOSIM_PARAM_INTEGER_LIST: return parse_integer_list(text).has_value();
+    case SERVOSIM_PARAM_CHOICE: return true;  // checked against the spec's choices by check_value()
     default: return false;
   }
 }
@@ -167,6 +194,190 @@ inline bool is_valid_param_name(std::string_view name) {
   for (char c : name)
     if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_')) return false;
   return true;
+}
+
+// --- whole specs: choices, bounds, list lengths ----------------------------
+
+// The '|'-separated choices of a SERVOSIM_PARAM_CHOICE spec ("a|b" -> a, b);
+// empty for NULL.
+inline std::vector<std::string_view> split_choices(const char* choices) {
+  std::vector<std::string_view> out;
+  if (!choices) return out;
+  std::string_view rest(choices);
+  while (true) {
+    const std::size_t bar = rest.find('|');
+    out.push_back(rest.substr(0, bar));
+    if (bar == std::string_view::npos) break;
+    rest.remove_prefix(bar + 1);
+  }
+  return out;
+}
+
+namespace detail {
+
+inline bool is_numeric_type(int32_t type) {
+  return type == SERVOSIM_PARAM_NUMBER || type == SERVOSIM_PARAM_INTEGER || type == SERVOSIM_PARAM_NUMBER_LIST ||
+         type == SERVOSIM_PARAM_INTEGER_LIST;
+}
+
+inline bool is_list_type(int32_t type) {
+  return type == SERVOSIM_PARAM_NUMBER_LIST || type == SERVOSIM_PARAM_STRING_LIST ||
+         type == SERVOSIM_PARAM_INTEGER_LIST;
+}
+
+// Shortest text of a bound: "0.5", "1e-06", "100".
+inline std::string number_text(double v) {
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+}
+
+inline bool within(const servosim_param_spec& spec, double v) {
+  const int32_t f = spec.flags;
+  if (f & SERVOSIM_PARAM_HAS_MIN) {
+    if ((f & SERVOSIM_PARAM_MIN_EXCLUSIVE) ? !(v > spec.min_value) : !(v >= spec.min_value)) return false;
+  }
+  if (f & SERVOSIM_PARAM_HAS_MAX) {
+    if ((f & SERVOSIM_PARAM_MAX_EXCLUSIVE) ? !(v < spec.max_value) : !(v <= spec.max_value)) return false;
+  }
+  return true;
+}
+
+}  // namespace detail
+
+// The bounds of a numeric spec in words: "> 0", ">= 0 and <= 1", "" when none.
+inline std::string bounds_text(const servosim_param_spec& spec) {
+  std::string out;
+  const int32_t f = spec.flags;
+  if (f & SERVOSIM_PARAM_HAS_MIN)
+    out += std::string((f & SERVOSIM_PARAM_MIN_EXCLUSIVE) ? "> " : ">= ") + detail::number_text(spec.min_value);
+  if (f & SERVOSIM_PARAM_HAS_MAX)
+    out += std::string(out.empty() ? "" : " and ") + ((f & SERVOSIM_PARAM_MAX_EXCLUSIVE) ? "< " : "<= ") +
+           detail::number_text(spec.max_value);
+  return out;
+}
+
+// The list length of a list spec in words: "6 items", "2 to 4 items", "at least 1 item", "".
+inline std::string items_text(const servosim_param_spec& spec) {
+  const int32_t lo = spec.min_items, hi = spec.max_items;
+  const auto items = [](int32_t n) { return std::to_string(n) + (n == 1 ? " item" : " items"); };
+  if (lo > 0 && hi > 0) return lo == hi ? items(lo) : std::to_string(lo) + " to " + items(hi);
+  if (lo > 0) return "at least " + items(lo);
+  if (hi > 0) return "at most " + items(hi);
+  return "";
+}
+
+// Everything a value must be, in words, for messages and listings:
+// "a number > 0", "one of: current, desired, mean", "a list of 6 numbers".
+inline std::string constraint_text(const servosim_param_spec& spec) {
+  if (spec.type == SERVOSIM_PARAM_CHOICE) {
+    std::string out = "one of: ";
+    const auto choices = split_choices(spec.choices);
+    for (std::size_t i = 0; i < choices.size(); ++i) out += (i ? ", " : "") + std::string(choices[i]);
+    return out;
+  }
+  const std::string bounds = bounds_text(spec);
+  if (!detail::is_list_type(spec.type)) return std::string(expected_form(spec.type)) + (bounds.empty() ? "" : " " + bounds);
+  const char* noun = spec.type == SERVOSIM_PARAM_NUMBER_LIST    ? "numbers"
+                     : spec.type == SERVOSIM_PARAM_INTEGER_LIST ? "integers"
+                                                                : "strings";
+  const int32_t lo = spec.min_items, hi = spec.max_items;
+  std::string count;
+  if (lo > 0 && hi > 0) count = lo == hi ? std::to_string(lo) + " " : std::to_string(lo) + " to " + std::to_string(hi) + " ";
+  else if (lo > 0) count = "at least " + std::to_string(lo) + " ";
+  else if (hi > 0) count = "at most " + std::to_string(hi) + " ";
+  std::string out = count.empty() ? std::string(expected_form(spec.type)) : "a list of " + count + noun + " [a, b, ...]";
+  if (!bounds.empty()) out += " (each " + bounds + ")";
+  return out;
+}
+
+// "" when `text` is a valid value of `spec`, else what is wrong with it, e.g.
+// "expected one of: current, desired, mean; got 'curent' (did you mean ...)"
+// is left to the caller: this says "expected <constraint_text>, got '<text>'"
+// or, for a list, which item is out of bounds.
+inline std::string check_value(const servosim_param_spec& spec, std::string_view text) {
+  const std::string got = ", got '" + std::string(text) + "'";
+  if (!is_valid_value(spec.type, text)) return "expected " + constraint_text(spec) + got;
+  const auto out_of_bounds = [&](double v, std::size_t item, bool list) -> std::string {
+    if (detail::within(spec, v)) return "";
+    return list ? "item " + std::to_string(item) + " (" + detail::number_text(v) + ") must be " + bounds_text(spec) +
+                      got
+                : "expected " + constraint_text(spec) + got;
+  };
+  const auto count_ok = [&](std::size_t n) {
+    return !(spec.min_items > 0 && n < static_cast<std::size_t>(spec.min_items)) &&
+           !(spec.max_items > 0 && n > static_cast<std::size_t>(spec.max_items));
+  };
+  const auto wrong_count = [&](std::size_t n) {
+    return "expected " + constraint_text(spec) + ", got " + std::to_string(n) + (n == 1 ? " item" : " items");
+  };
+  switch (spec.type) {
+    case SERVOSIM_PARAM_NUMBER: return out_of_bounds(*parse_number(text), 0, false);
+    case SERVOSIM_PARAM_INTEGER: return out_of_bounds(static_cast<double>(*parse_integer(text)), 0, false);
+    case SERVOSIM_PARAM_CHOICE:
+      for (const std::string_view c : split_choices(spec.choices))
+        if (detail::trim(text) == c) return "";
+      return "expected " + constraint_text(spec) + got;
+    case SERVOSIM_PARAM_NUMBER_LIST: {
+      const auto values = *parse_number_list(text);
+      if (!count_ok(values.size())) return wrong_count(values.size());
+      for (std::size_t i = 0; i < values.size(); ++i)
+        if (auto p = out_of_bounds(values[i], i, true); !p.empty()) return p;
+      return "";
+    }
+    case SERVOSIM_PARAM_INTEGER_LIST: {
+      const auto values = *parse_integer_list(text);
+      if (!count_ok(values.size())) return wrong_count(values.size());
+      for (std::size_t i = 0; i < values.size(); ++i)
+        if (auto p = out_of_bounds(static_cast<double>(values[i]), i, true); !p.empty()) return p;
+      return "";
+    }
+    case SERVOSIM_PARAM_STRING_LIST: {
+      const auto n = parse_string_list(text)->size();
+      return count_ok(n) ? "" : wrong_count(n);
+    }
+    default: return "";
+  }
+}
+
+// The problems of a declaration (not of a scene's value), "" when none: an
+// unknown type, a choice spec without choices or with an empty or repeated
+// choice, bounds on a type that has none, min > max, list lengths on a
+// non-list, a default that check_value() refuses.
+inline std::string check_spec(const servosim_param_spec& spec) {
+  if (!is_known_param_type(spec.type)) return "unknown type " + std::to_string(spec.type);
+  std::string problems;
+  const auto add = [&](const std::string& p) { problems += (problems.empty() ? "" : "; ") + p; };
+  if (spec.type == SERVOSIM_PARAM_CHOICE) {
+    const auto choices = split_choices(spec.choices);
+    if (!spec.choices || choices.empty()) add("a choice parameter without choices");
+    for (std::size_t i = 0; i < choices.size(); ++i) {
+      if (choices[i].empty() || detail::trim(choices[i]) != choices[i])
+        add("choice " + std::to_string(i) + " is empty or has spaces around it");
+      for (std::size_t j = 0; j < i; ++j)
+        if (choices[j] == choices[i]) add("choice '" + std::string(choices[i]) + "' is declared twice");
+    }
+  } else if (spec.choices) {
+    add("choices given for a " + std::string(param_type_name(spec.type)) + " parameter");
+  }
+  if (spec.flags & ~int32_t{15}) add("unknown flags " + std::to_string(spec.flags));
+  if ((spec.flags & (SERVOSIM_PARAM_HAS_MIN | SERVOSIM_PARAM_HAS_MAX)) && !detail::is_numeric_type(spec.type))
+    add("bounds on a " + std::string(param_type_name(spec.type)) + " parameter");
+  if (((spec.flags & SERVOSIM_PARAM_HAS_MIN) && !std::isfinite(spec.min_value)) ||
+      ((spec.flags & SERVOSIM_PARAM_HAS_MAX) && !std::isfinite(spec.max_value)))
+    add("a bound is not finite");
+  if ((spec.flags & SERVOSIM_PARAM_HAS_MIN) && (spec.flags & SERVOSIM_PARAM_HAS_MAX) &&
+      spec.min_value > spec.max_value)
+    add("min " + detail::number_text(spec.min_value) + " > max " + detail::number_text(spec.max_value));
+  if ((spec.min_items != 0 || spec.max_items != 0) && !detail::is_list_type(spec.type))
+    add("a list length on a " + std::string(param_type_name(spec.type)) + " parameter");
+  if (spec.min_items < 0 || spec.max_items < 0 || (spec.max_items > 0 && spec.min_items > spec.max_items))
+    add("invalid list length " + std::to_string(spec.min_items) + ".." + std::to_string(spec.max_items));
+  if (problems.empty() && spec.default_value) {
+    const std::string p = check_value(spec, spec.default_value);
+    if (!p.empty()) add("default: " + p);
+  }
+  return problems;
 }
 
 }  // namespace servosim::sdk

@@ -1,7 +1,9 @@
 // What a run produced: the per-iteration log and the final verdict.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "servosim/output/run_log.hpp"
@@ -9,15 +11,25 @@
 
 namespace servosim::host {
 
+// The image points of one camera among the primary features, as the sensors
+// declared them (servosim_feature_info), for the image-trajectory plot.
+struct CameraImagePoints {
+  std::string camera;
+  bool pixels = false;  // the coordinates' units: pixels, else normalized
+  // (x, y) feature names: log columns s_<x>, s_<y> and sstar_<x>, sstar_<y>.
+  std::vector<std::pair<std::string, std::string>> points;
+};
+
 struct RunResult {
   output::RunLog log;
   output::Summary summary;
   bool finished = false;
-  // Warnings and errors the plugins logged through the host.
+  // Warnings and errors the plugins logged through the host (at most 1000;
+  // the rest are counted in dropped_messages).
   std::vector<std::string> messages;
-  // Feature names (x, y) of the image points among the features, for the
-  // image-trajectory plot.
-  std::vector<std::pair<std::string, std::string>> image_point_features;
+  std::size_t dropped_messages = 0;
+  // Per camera and units, in the order the sensors first name them.
+  std::vector<CameraImagePoints> image_points;
 };
 
 }  // namespace servosim::host

@@ -1,6 +1,7 @@
-// One servo run: a World, the sensor and controller plugin instances, and the
-// loop of DESIGN.md "One control iteration". The scene is the fixed model;
-// everything mutable lives in the Simulation, so several can run at once.
+// One servo run: the per-run state — a World, the plant, the sensor and
+// controller plugin instances, the log — over a shared, immutable Model, and
+// the loop of docs/design.md "One control iteration". Several Simulations of
+// one Model can run at once, each in its own thread.
 #pragma once
 
 #include <functional>
@@ -8,44 +9,28 @@
 #include <string>
 #include <vector>
 
+#include "servosim/host/model.hpp"
 #include "servosim/host/run_result.hpp"
 #include "servosim/math/types.hpp"
-#include "servosim/plugin_abi.h"
 #include "servosim/scene/scene.hpp"
 
 namespace servosim::host {
 
-// A plugin chosen for a scene entry, with its parameters checked against the
-// plugin's declared ones and defaults filled in.
-struct ResolvedPlugin {
-  const servosim_plugin* descriptor = nullptr;
-  std::vector<std::pair<std::string, std::string>> params;
-};
-
-// Finds the plugin a scene entry names and validates its parameters; throws
-// std::runtime_error with the file:line:col of the entry on failure.
-// `where` names the entry, e.g. "sensors[0] (points)".
-using PluginResolver = std::function<ResolvedPlugin(const std::string& plugin, servosim_kind kind,
-                                                    const std::vector<scene::PluginParam>& params,
-                                                    const scene::SourceMark& mark, const std::string& where)>;
-
-// Thrown for errors a user causes while a run is set up (bad plugin, bad
-// parameter, a sensor refusing the scene): the CLI turns it into exit code 2.
-struct SetupError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 class Simulation {
  public:
-  Simulation(const scene::Scene& scene, const PluginResolver& resolve);
+  // Creates the run's state from the model: the world, the plugin instances
+  // (throws SetupError when one refuses the scene), s* at the desired pose.
+  explicit Simulation(std::shared_ptr<const Model> model);
+  // The same with a Model built from `scene` and `registry` (one run).
+  Simulation(const scene::Scene& scene, const loader::PluginRegistry& registry);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
   // One control iteration: measure, stack, control, log, stop checks, then
-  // apply the twist for one control period. Returns false once stopped.
+  // apply the command for one control period. Returns false once stopped.
   bool step();
-  // Steps until a stop condition; calls progress(iteration) now and then.
+  // Steps until a stop condition; calls progress(result) now and then.
   const RunResult& run(const std::function<void(const RunResult&)>& progress = {});
 
   const RunResult& result() const;
@@ -54,6 +39,7 @@ class Simulation {
   const VectorX& s_star() const;
   const Pose& wMc() const;  // pose of the controlled camera
   const scene::Scene& scene() const;
+  const Model& model() const;
 
   struct Impl;  // defined in simulation.cpp
 

@@ -5,6 +5,7 @@
 // A singular value sigma_i counts as non-zero when sigma_i > rel_tol * sigma_max.
 #pragma once
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -15,7 +16,11 @@
 
 namespace servosim {
 
-inline constexpr double kDefaultRankTolerance = 1e-9;
+// A singular value counts as zero when it is at most kDefaultRankTolerance
+// times the largest: the threshold ViSP's vpServo uses for its control laws.
+// The control laws apply it through task_rank_and_condition() (below), the
+// project's one answer to "is this task singular?" (STYLE.md rule 13).
+inline constexpr double kDefaultRankTolerance = 1e-6;
 
 namespace detail {
 
@@ -80,6 +85,79 @@ int rank(const Eigen::MatrixBase<Derived>& A, double rel_tol = kDefaultRankToler
   int r = 0;
   for (Eigen::Index i = 0; i < sigma.size(); ++i) r += sigma(i) > rel_tol * sigma(0) ? 1 : 0;
   return r;
+}
+
+// The min(rows, cols) singular values of A, largest first.
+template <typename Derived>
+Eigen::VectorXd singular_values(const Eigen::MatrixBase<Derived>& A) {
+  return detail::svd_of(A, false).singularValues();
+}
+
+// Rank (by rel_tol) and 2-norm condition number of A together, for the
+// control loop: from the eigenvalues of the small normal matrix A^T A when A
+// is well conditioned (about 4x cheaper than the SVD for 8 x 6), from the SVD
+// where those eigenvalues are too inaccurate (sigma_min below ~1e-5 sigma_max:
+// their absolute error is ~eps sigma_max^2). A must have at most 6 columns.
+struct RankAndCondition {
+  int rank = 0;
+  double cond = std::numeric_limits<double>::infinity();  // sigma_max / sigma_min over min(rows, cols); +inf if singular
+  double sigma_max = 0.0;
+};
+
+template <typename Derived>
+RankAndCondition rank_and_condition(const Eigen::MatrixBase<Derived>& A, double rel_tol = kDefaultRankTolerance) {
+  static_assert(Derived::ColsAtCompileTime == Eigen::Dynamic || Derived::ColsAtCompileTime <= 6,
+                "rank_and_condition: at most 6 columns");
+  RankAndCondition out;
+  const int cols = static_cast<int>(A.cols());
+  const int n = static_cast<int>(std::min<Eigen::Index>(A.rows(), A.cols()));
+  if (n == 0) return out;
+  if (cols == 6) {
+    const Matrix6 AtA = A.transpose() * A;
+    const Eigen::SelfAdjointEigenSolver<Matrix6> eig(AtA, Eigen::EigenvaluesOnly);
+    const auto& lambda = eig.eigenvalues();  // ascending; the n largest are the sigma^2
+    const double lmin = lambda(6 - n), lmax = lambda(5);
+    // Trusted when lambda_min is far above the eigensolver's absolute error
+    // (~eps lambda_max); then sigma_min > 1e-5 sigma_max > rel_tol sigma_max
+    // for the tolerances used here, and the rank is full.
+    constexpr double kTrustedRatio = 1e-10;
+    if (lmax > 0.0 && lmin > kTrustedRatio * lmax && std::sqrt(lmin / lmax) > rel_tol) {
+      out.rank = n;
+      out.cond = std::sqrt(lmax / lmin);
+      out.sigma_max = std::sqrt(lmax);
+      return out;
+    }
+  }
+  const auto sigma = detail::svd_of(A, false).singularValues();
+  out.sigma_max = sigma(0);
+  if (!(sigma(0) > 0.0)) return out;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) out.rank += sigma(i) > rel_tol * sigma(0) ? 1 : 0;
+  const double s_min = sigma(sigma.size() - 1);
+  out.cond = s_min > 0.0 ? sigma(0) / s_min : std::numeric_limits<double>::infinity();
+  return out;
+}
+
+// The project's singularity test of a task matrix (an interaction matrix or
+// the combination a control law is built on, k x 6): rank_and_condition() of
+// the matrix with each row scaled to unit norm (a zero row stays zero and
+// loses rank). The scaling makes the answer independent of the features'
+// units: a feature in pixels or normalized coordinates, an area in m^2 beside
+// a centroid, give the same rank and condition number, where the raw
+// singular values would differ by those units (the chapter's 5-moment task
+// of a pentagon has a raw condition number of ~4e6 yet is far from singular).
+// The control laws refuse a matrix that is rank deficient by it
+// (SERVOSIM_SINGULAR), the hybrid task counts its rank m with it, and the
+// run's log reports its rank and condition number ("cond"). Row scaling does
+// not change the rank in exact arithmetic, nor the kernel.
+template <typename Derived>
+RankAndCondition task_rank_and_condition(const Eigen::MatrixBase<Derived>& A,
+                                         double rel_tol = kDefaultRankTolerance) {
+  detail::PlainOf<Derived> scaled = A;
+  for (Eigen::Index r = 0; r < scaled.rows(); ++r) {
+    const double n = scaled.row(r).norm();
+    if (n > 0.0) scaled.row(r) /= n;
+  }
+  return rank_and_condition(scaled, rel_tol);
 }
 
 // sigma_max / sigma_min over the min(rows, cols) singular values; +inf when

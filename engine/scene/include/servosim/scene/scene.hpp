@@ -122,7 +122,9 @@ struct Controller {
 struct Timing {
   double control_period = 0.04;
   double physics_step = 0.001;
-  long physics_steps_per_control = 40;  // control_period / physics_step, an exact integer
+  // control_period / physics_step, derived, never stored: the loader checks
+  // that it is an integer (within 1e-9 relative).
+  long physics_steps_per_control() const;
 };
 
 struct Stop {

@@ -38,6 +38,18 @@ namespace servosim {
 
 enum class Combination { Current, Desired, Mean, Identity, Transpose };
 
+// What a law does with a matrix that is singular by the project's test
+// (task_rank_and_condition, engine/math/linalg.hpp: sigma_min <= 1e-6
+// sigma_max once each row is scaled to unit norm):
+//   Stop  refuse it: update() returns false and the controller reports
+//         SERVOSIM_SINGULAR (the default; a singular task is detected, not
+//         driven through);
+//   Damp  damped least squares everywhere, D = (M^T M + mu^2 I)^-1 M^T with
+//         mu = damping x sigma_max (bounded velocity near and at a
+//         singularity, at the price of a slower, biased convergence);
+//         only a zero matrix is refused.
+enum class Singularity { Stop, Damp };
+
 // "current", "desired", "mean", "identity", "transpose" (exactly, lower case).
 // Throws std::invalid_argument naming the text and the accepted values.
 Combination parse_combination(std::string_view text);
@@ -48,8 +60,9 @@ const char* combination_name(Combination combination);
 // has full rank and e's components are independent [6.59].
 inline int required_rank(int k) { return std::min(k, 6); }
 
-// "control law 'mean': (L_hat + L*)/2 has rank 5 < 6: the task is singular".
-std::string singularity_message(Combination combination, int rank, int k);
+// "control law 'mean': (L_hat + L*)/2 (8 x 6) has rank 5 < 6 (condition number
+// 3.1e+07; ...): the task is singular".
+std::string singularity_message(Combination combination, int rank, int k, double cond);
 
 namespace detail {
 [[noreturn]] void throw_regulator_size(Combination combination, int k, int max_k);
@@ -57,6 +70,7 @@ namespace detail {
 [[noreturn]] void throw_matrix_size(Combination combination, const char* name, long rows, long cols, int k);
 [[noreturn]] void throw_vector_size(Combination combination, const char* name, long size, int k);
 [[noreturn]] void throw_not_updated(Combination combination);
+[[noreturn]] void throw_damping(double damping);
 }  // namespace detail
 
 // The regulator for k features, with its workspace allocated once: with a
@@ -77,12 +91,15 @@ class Regulator {
   using Vector = Eigen::Matrix<double, K, 1, Eigen::ColMajor, MaxK, 1>;   // k
 
   // k features: K when K is fixed; 1 <= k <= MaxK otherwise. Throws
-  // std::invalid_argument for another k, and for Identity unless k == 6.
-  explicit Regulator(Combination combination, int k = (K == Eigen::Dynamic ? 0 : K))
-      : combination_(combination), k_(k) {
+  // std::invalid_argument for another k, for Identity unless k == 6, and for
+  // Damp without a damping in (0, 1].
+  explicit Regulator(Combination combination, int k = (K == Eigen::Dynamic ? 0 : K),
+                     Singularity on_singular = Singularity::Stop, double damping = 0.0)
+      : combination_(combination), k_(k), on_singular_(on_singular), damping_(damping) {
     if (k < 1 || (K != Eigen::Dynamic && k != K) || (MaxK != Eigen::Dynamic && k > MaxK))
       detail::throw_regulator_size(combination, k, K != Eigen::Dynamic ? K : MaxK);
     if (combination == Combination::Identity && k != 6) detail::throw_identity_needs_six(k);
+    if (on_singular == Singularity::Damp && !(damping > 0.0 && damping <= 1.0)) detail::throw_damping(damping);
     M_.setZero(k, 6);
     C_.setZero(6, k);
     D_.setZero(6, k);
@@ -93,10 +110,12 @@ class Regulator {
 
   // Builds C (and D) from L_hat, the model matrix at s, and L_star, the model
   // matrix at s*, both k x 6 in the control frame (L_star is read by Desired
-  // and Mean only, but must have the size). Returns !singular(). A singular
-  // matrix still gives a C (its SVD pseudo-inverse, small singular values
-  // dropped) for callers that go on. Throws std::invalid_argument on a wrong
-  // size or a non-finite coefficient.
+  // and Mean only, but must have the size). The rank and condition number of
+  // the matrix the law is built on decide singularity (rank_and_condition(),
+  // kDefaultRankTolerance). Returns !singular(). With Stop, a singular matrix
+  // still gives a C (its SVD pseudo-inverse, the singular values below the
+  // threshold dropped) for callers that go on. Throws std::invalid_argument
+  // on a wrong size or a non-finite coefficient.
   template <typename DerivedL, typename DerivedS>
   bool update(const Eigen::MatrixBase<DerivedL>& L_hat, const Eigen::MatrixBase<DerivedS>& L_star) {
     check_matrix("L_hat", L_hat.rows(), L_hat.cols());
@@ -108,17 +127,28 @@ class Regulator {
       default: M_ = L_hat; break;                                   // [6.67], [6.82], L_hat^T
     }
     require_finite(M_, combination_name(combination_), matrix_name());
+    const RankAndCondition rc = task_rank_and_condition(M_);
+    rank_ = rc.rank;
+    cond_ = rc.cond;
+    // The inverse the law uses: the damped one; the exact one of a regular
+    // matrix (QR when tall and well conditioned, else the SVD with every
+    // singular value kept); or, singular under Stop, the SVD one without the
+    // singular values below the threshold.
+    auto inverse = [&]() {
+      if (on_singular_ == Singularity::Damp)
+        return LInverse(damped_pseudo_inverse(M_, damping_ * singular_values(M_)(0)));
+      return LInverse(pseudo_inverse_tall(M_, rank_ == required_rank() ? 0.0 : kDefaultRankTolerance));
+    };
     switch (combination_) {
       case Combination::Identity:  // [6.67]: v = -lambda L_hat^-1 e
         C_.setIdentity();
-        D_ = pseudo_inverse_tall(M_, kDefaultRankTolerance, &rank_);
+        D_ = inverse();
         break;
       case Combination::Transpose:
         C_ = M_.transpose();
-        rank_ = servosim::rank(M_, kDefaultRankTolerance);
         break;
       default:  // [6.77], [6.82], [6.86]
-        C_ = pseudo_inverse_tall(M_, kDefaultRankTolerance, &rank_);
+        C_ = inverse();
         break;
     }
     ready_ = true;
@@ -130,12 +160,18 @@ class Regulator {
   // D (6 x k) with v = -lambda D err - D de/dt_hat: C, or L_hat^-1 for Identity.
   const CMatrix& control_matrix() const { return combination_ == Combination::Identity ? D_ : C_; }
 
-  // Rank of the matrix the law is built on (L_hat, L*, (L_hat + L*)/2), with
-  // servosim::rank's default tolerance; required_rank() = min(k, 6).
+  // Rank and condition number of the matrix the law is built on (L_hat, L*,
+  // (L_hat + L*)/2), by task_rank_and_condition() (engine/math/linalg.hpp:
+  // rows scaled to unit norm, kDefaultRankTolerance); required_rank() =
+  // min(k, 6). singular(): rank deficient, and the law refuses it (Stop), or
+  // the matrix is zero (Damp).
   int rank() const { return rank_; }
+  double condition_number() const { return cond_; }
   int required_rank() const { return servosim::required_rank(k_); }
-  bool singular() const { return rank_ < required_rank(); }
-  std::string singularity_message() const { return servosim::singularity_message(combination_, rank_, k_); }
+  bool singular() const {
+    return on_singular_ == Singularity::Damp ? rank_ == 0 : rank_ < required_rank();
+  }
+  std::string singularity_message() const { return servosim::singularity_message(combination_, rank_, k_, cond_); }
 
   // v = -lambda D err [6.64] with de/dt_hat = 0. lambda >= 0, err of size k.
   template <typename DerivedE>
@@ -178,12 +214,17 @@ class Regulator {
     require_finite(err, combination_name(combination_), "e");
   }
 
+  using LInverse = CMatrix;
+
   Combination combination_;
   int k_;
+  Singularity on_singular_;
+  double damping_;
   LMatrix M_;  // the matrix the law is built on
   CMatrix C_;
   CMatrix D_;  // Identity only: L_hat^-1 (zero otherwise)
   int rank_ = 0;
+  double cond_ = 0.0;
   bool ready_ = false;
 };
 

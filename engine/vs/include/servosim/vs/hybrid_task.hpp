@@ -24,6 +24,7 @@ namespace servosim {
 struct HybridTask {
   int k = 0;          // rows of L-hat
   int m = 0;          // rank of L-hat: the degrees of freedom the visual task controls
+  double cond = 0.0;  // its condition number, rows scaled to unit norm (+inf when m < min(k, 6))
   MatrixX W;          // m x 6, Ker W = Ker L-hat
   MatrixX W_pinv;     // 6 x m, W+
   Matrix6 P = Matrix6::Identity();  // I6 - W+ W [6.93], zero when m = 6
@@ -35,7 +36,8 @@ struct HybridTask {
 //   otherwise:                   the m rows of W are an orthonormal basis of
 //                                the row space of L-hat (its first m right
 //                                singular vectors), so W+ = W^T.
-// The rank is servosim::rank(L_hat, rel_tol). Throws std::invalid_argument
+// The rank and condition number are task_rank_and_condition(L_hat, rel_tol)
+// (engine/math/linalg.hpp, the project's one singularity test). Throws std::invalid_argument
 // when L-hat is empty, not finite, or of rank 0 (no visual task at all).
 HybridTask hybrid_task(const MatrixX& L_hat, double rel_tol = kDefaultRankTolerance);
 

@@ -1,5 +1,6 @@
 // RAII owner of one plugin instance: create() in the constructor, destroy()
-// in the destructor. Keeps the plugin's library loaded while it lives.
+// in the destructor. Keeps the plugin's code (its library) loaded while it
+// lives, so an instance may outlive the registry that found its plugin.
 #pragma once
 
 #include <memory>
@@ -12,11 +13,22 @@
 
 namespace servosim::loader {
 
+// What one row of a sensor's s is (servosim_feature_info), checked and copied.
+struct FeatureRow {
+  std::string name;  // [A-Za-z0-9_]+
+  double period = 0.0;
+  int32_t kind = SERVOSIM_FEATURE_GENERIC;  // servosim_feature_kind
+  int point = -1;                           // image rows: the point's index
+  int32_t units = SERVOSIM_IMAGE_NORMALIZED;
+};
+
 class PluginInstance {
  public:
-  // Calls the plugin's create(). `host` must outlive the instance. Throws
-  // PluginError "plugin 'x' (file): cannot create instance 'y' (STATUS): <message>".
-  PluginInstance(const Plugin& plugin, const servosim_host* host, std::string instance_name, const ParamSet& params);
+  // Calls the plugin's create() with `params` (every declared parameter) and
+  // `seed`. `host` must outlive the instance. Throws PluginError
+  // "plugin 'x' (file): cannot create instance 'y' (STATUS): <message>".
+  PluginInstance(const Plugin& plugin, const servosim_host* host, std::string instance_name, const ParamSet& params,
+                 uint64_t seed = 0);
   ~PluginInstance();
   PluginInstance(PluginInstance&& other) noexcept;
   PluginInstance& operator=(PluginInstance&& other) noexcept;
@@ -26,20 +38,19 @@ class PluginInstance {
   const std::string& name() const { return name_; }
   const std::string& plugin_name() const { return plugin_name_; }
   const std::string& file() const { return file_; }
-  int32_t kind() const { return descriptor_->kind; }
-  const servosim_plugin& descriptor() const { return *descriptor_; }
+  int32_t kind() const { return code_->descriptor.kind; }
+  const servosim_plugin& descriptor() const { return code_->descriptor; }
   void* self() const { return self_; }
   // The plugin's last_error(), "" when none.
   std::string last_error() const;
 
   // Sensors (throw std::logic_error on a controller). dimension() and
-  // feature_names() throw PluginError when the plugin fails.
+  // feature_rows() throw PluginError when the plugin fails or declares a
+  // row badly (an empty or unusable name, a NaN or negative period, an
+  // unknown kind, an image row without its point or partner).
   int dimension() const;
-  std::vector<std::string> feature_names() const;
-  // Each row's period (0: not an angle); all 0 when the plugin has no
-  // feature_period(). Throws PluginError on a NaN or negative period.
-  std::vector<double> feature_periods() const;
-  servosim_status measure(int32_t at, servosim_sensor_output& out) const;
+  std::vector<FeatureRow> feature_rows() const;
+  servosim_status measure(const servosim_measure_request& request, servosim_sensor_output& out) const;
   // Controllers (throw std::logic_error on a sensor).
   servosim_status compute(const servosim_controller_input& in, servosim_controller_output& out) const;
 
@@ -52,12 +63,14 @@ class PluginInstance {
   void require_kind(int32_t kind, const char* call) const;
   void release() noexcept;
 
-  std::shared_ptr<const SharedLibrary> library_;
-  const servosim_plugin* descriptor_ = nullptr;
+  std::shared_ptr<const PluginCode> code_;
   void* self_ = nullptr;
   std::string name_;
   std::string plugin_name_;
   std::string file_;
 };
+
+// True for a feature or column name the log can carry: [A-Za-z0-9_]+.
+bool is_valid_feature_name(const std::string& name);
 
 }  // namespace servosim::loader

@@ -4,12 +4,13 @@
 // loaded, in path order and, within a directory, in file-name order. A
 // library is refused, with a message naming the file and the reason, when it
 // cannot be loaded, has no entry point, returns no descriptor, was built for
-// another ABI version or descriptor size, has an invalid descriptor (no
-// create/destroy/last_error, unknown kind, a sensor without measure, a bad
-// name or parameter spec), or declares a plugin name already loaded from an
-// earlier file (the earlier one stays; both files are named). Refusals are
-// collected, not thrown: a bad library on the path stops only the runs that
-// ask for it.
+// another ABI version, has a descriptor or table of a size the host cannot
+// read (plugin_abi.h, "Versions and sizes": from revision 2.0's size up to the
+// host's), has an invalid descriptor (no create/destroy/last_error, unknown
+// kind, a sensor without measure, a bad name or parameter spec), or declares
+// a plugin name already loaded from an earlier file (the earlier one stays;
+// both files are named). Refusals are collected, not thrown: a bad library on
+// the path stops only the runs that ask for it.
 #pragma once
 
 #include <cstdint>
@@ -24,16 +25,39 @@
 
 namespace servosim::loader {
 
-// A parameter a plugin declares.
+// A parameter a plugin declares, copied out of the library.
 struct ParamInfo {
   std::string name;
   int32_t type = 0;                          // servosim_param_type
   std::optional<std::string> default_value;  // nullopt: required
   std::string doc;
+  std::string choices;  // SERVOSIM_PARAM_CHOICE: "a|b|c"
+  int32_t flags = 0;    // servosim_param_flags
+  int32_t min_items = 0, max_items = 0;
+  double min_value = 0.0, max_value = 0.0;
+
+  // The declaration as the ABI struct, its strings pointing into this ParamInfo
+  // (valid while it lives unchanged): for sdk::check_value() and listings.
+  servosim_param_spec spec() const;
 };
 
-// A loaded, checked plugin. `library` keeps its code mapped for as long as
-// this Plugin or any instance of it lives.
+// A plugin's code, its tables read by the size rule (abi_struct.hpp): a
+// host-sized, zero-extended copy of the descriptor and of its sensor or
+// controller table, and the library that keeps them mapped. Shared by a
+// Plugin and every instance of it, so that the library is unloaded only
+// after the last instance's destroy().
+struct PluginCode {
+  PluginCode() = default;
+  PluginCode(const PluginCode&) = delete;  // descriptor points into it
+  PluginCode& operator=(const PluginCode&) = delete;
+
+  std::shared_ptr<const SharedLibrary> library;
+  servosim_plugin descriptor{};  // descriptor.sensor / .controller point at the copies below
+  servosim_sensor_api sensor{};
+  servosim_controller_api controller{};
+};
+
+// A loaded, checked plugin.
 struct Plugin {
   std::string name;
   int32_t kind = 0;  // servosim_kind
@@ -41,9 +65,9 @@ struct Plugin {
   std::string description;
   std::vector<ParamInfo> params;
   std::string file;  // absolute path of the library
-  const servosim_plugin* descriptor = nullptr;
-  std::shared_ptr<const SharedLibrary> library;
+  std::shared_ptr<const PluginCode> code;
 
+  const servosim_plugin& descriptor() const { return code->descriptor; }
   const ParamInfo* find_param(const std::string& key) const;
 };
 
@@ -96,8 +120,10 @@ class PluginRegistry {
   std::vector<Refusal> refusals_;
 };
 
-// The problems of a descriptor, "" when there are none. Reads struct_size
-// and abi_version before anything else (they are the ABI's first fields).
-std::string check_descriptor(const servosim_plugin* descriptor);
+// Reads a plugin's descriptor and tables by the ABI's size rule into `out`
+// and checks them. Returns "" or the problems. Reads struct_size and
+// abi_version before anything else (they are the ABI's first fields in
+// every version).
+std::string read_descriptor(const servosim_plugin* descriptor, PluginCode& out);
 
 }  // namespace servosim::loader

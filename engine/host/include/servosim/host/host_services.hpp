@@ -1,0 +1,59 @@
+// The services a plugin instance calls (servosim_host, plugin_abi.h): C
+// functions over one instance's context. They never throw through the
+// plugin's frames (every C++ failure, an allocation included, becomes a
+// status or is dropped) and validate what they get: NULL pointers, unknown
+// names, a zero or non-finite ray direction, a range that is not finite and
+// positive give SERVOSIM_BAD_PARAMETER.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "servosim/plugin_abi.h"
+#include "servosim/scene/scene.hpp"
+
+namespace servosim::world {
+class World;
+}
+
+namespace servosim::host {
+
+// What the services read, shared by every instance of one run. The clock is
+// the run's: simulated time = iteration x control period.
+struct ServiceWorld {
+  const scene::Scene* scene = nullptr;
+  const world::World* world = nullptr;
+  const double* time = nullptr;  // the run's simulated time, s
+  // Warnings and errors the plugins log (log service, level >= WARNING).
+  std::vector<std::string>* messages = nullptr;
+  std::size_t max_messages = 1000;  // beyond this, messages are counted in dropped_messages
+  std::size_t* dropped_messages = nullptr;
+};
+
+// One instance's service table; its address is the context the plugin gets
+// back, so it must not move while the instance lives (hold it by pointer).
+class InstanceServices {
+ public:
+  // `frame`: the world frame index of the instance's own frame (a sensor's
+  // frame, the controlled camera for the controller), -1 for none.
+  InstanceServices(const ServiceWorld& world, int frame, std::string frame_name);
+  InstanceServices(const InstanceServices&) = delete;
+  InstanceServices& operator=(const InstanceServices&) = delete;
+
+  const servosim_host* table() const { return &table_; }
+
+  // For the service functions.
+  const ServiceWorld& world() const { return world_; }
+  int frame() const { return frame_; }
+  const std::string& frame_name() const { return frame_name_; }
+
+ private:
+  servosim_host table_{};
+  ServiceWorld world_;
+  int frame_;
+  std::string frame_name_;
+};
+
+}  // namespace servosim::host

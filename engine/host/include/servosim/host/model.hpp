@@ -1,0 +1,76 @@
+// The fixed part of a run, as MuJoCo's mjModel is to its mjData: the scene as
+// loaded, the values derived from it, and the plugins its entries name —
+// found, checked and loaded, with their parameters validated — computed once
+// and never changed (STYLE.md rule 1). Many Simulations, in many threads, run
+// from one Model without re-reading anything or re-opening a library; each
+// owns its world, its plugin instances and its log.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "servosim/loader/param_validation.hpp"
+#include "servosim/loader/plugin_registry.hpp"
+#include "servosim/scene/scene.hpp"
+
+namespace servosim::host {
+
+// Thrown for errors a user causes while a run is set up (bad plugin, bad
+// parameter, a sensor refusing the scene): the CLI turns it into exit code 2.
+// The message names the scene file, line and column of the entry.
+struct SetupError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A plugin chosen for a scene entry, with its parameters checked against the
+// plugin's declaration and the defaults filled in. `plugin` keeps the library
+// loaded for as long as it (or an instance made from it) lives.
+struct ResolvedPlugin {
+  loader::Plugin plugin;
+  loader::ParamSet params;
+};
+
+class Model {
+ public:
+  // Resolves every plugin the scene names in `registry` and validates its
+  // parameters; checks what a run needs of the scene (a camera to control, a
+  // primary sensor, sensor frames that exist and move with the controlled
+  // camera). Throws SetupError listing the entry (file:line:col, "sensors[0]
+  // (points)") and the reason. The registry may be destroyed afterwards.
+  Model(scene::Scene scene, const loader::PluginRegistry& registry);
+
+  const scene::Scene& scene() const { return scene_; }
+  // One per scene sensor, in scene order.
+  const std::vector<ResolvedPlugin>& sensor_plugins() const { return sensors_; }
+  const ResolvedPlugin& controller_plugin() const { return controller_; }
+
+  // The controlled camera: scene().cameras.front().
+  const scene::Camera& controlled_camera() const { return scene_.cameras.front(); }
+  // "sensors[2] (points)": how messages name sensor i.
+  std::string sensor_label(std::size_t i) const;
+  // Number of stacked primary and secondary feature rows is known only once
+  // the plugins are instantiated (dimension()); see Simulation.
+
+ private:
+  scene::Scene scene_;
+  std::vector<ResolvedPlugin> sensors_;
+  ResolvedPlugin controller_;
+};
+
+// The seed of one plugin instance: the scene's seed mixed with the instance's
+// name (FNV-1a, then splitmix64), so that every instance draws its own
+// stream and the scene's seed decides them all.
+uint64_t instance_seed(uint64_t scene_seed, const std::string& instance_name);
+
+// The registry for a scene: `extra_dirs` (--plugin-path), the scene's
+// plugin_path, its directory, then the default search path
+// (SERVOSIM_PLUGIN_PATH, the build tree, the install dir).
+loader::PluginRegistry registry_for(const scene::Scene& scene, const std::vector<std::string>& extra_dirs = {});
+
+// A Model of `scene` with the plugins of registry_for(scene, extra_dirs).
+std::shared_ptr<const Model> make_model(scene::Scene scene, const std::vector<std::string>& extra_dirs = {});
+
+}  // namespace servosim::host

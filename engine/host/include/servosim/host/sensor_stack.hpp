@@ -1,0 +1,110 @@
+// Stages 1 and 2 of a control iteration (docs/design.md): measure every
+// sensor and stack its rows into the control frame with the twist transform
+// [6.6], L_c = L_s sVc. Primary sensors make (s, s*, L-hat, L-hat*, L_true),
+// secondary ones (s2, L2) for the hybrid task.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "servosim/host/host_services.hpp"
+#include "servosim/host/model.hpp"
+#include "servosim/loader/plugin_instance.hpp"
+#include "servosim/math/types.hpp"
+
+namespace servosim::world {
+class World;
+}
+
+namespace servosim::host {
+
+class Plant;
+
+using RowMajorL = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+
+// Why a measurement ended the run: a stop reason of output::stop_reason and
+// the message for summary.json.
+struct StopRequest {
+  std::string reason;
+  std::string message;
+};
+
+// One sensor of the run: its instance, its services and its buffers.
+struct SensorSlot {
+  const scene::Sensor* spec = nullptr;
+  std::string label;  // "sensors[0] (points)"
+  std::unique_ptr<InstanceServices> services;  // the instance keeps its address
+  std::optional<loader::PluginInstance> instance;
+  int frame = -1;  // world frame of the sensor
+  int k = 0;
+  bool primary = true;
+  std::vector<loader::FeatureRow> rows;
+  std::vector<std::string> names;  // log names, "<sensor>_<row name>"
+  VectorX s, s_star;
+  RowMajorL L_hat, L_true, L_star;
+  std::vector<uint8_t> valid;
+  bool has_L_true = false;
+};
+
+class SensorStack {
+ public:
+  // Creates every sensor instance of the model (throws SetupError naming the
+  // entry when a plugin refuses it or declares its rows badly). The world
+  // and services must outlive the stack.
+  SensorStack(const Model& model, const world::World& world, const ServiceWorld& services, int control_frame,
+              uint64_t seed);
+
+  // s* and L* of every sensor: measured at the desired configuration
+  // (computed), or learned by placing the plant's control frame at its
+  // desired pose and measuring as during the run [6.3.1]. Throws SetupError
+  // when a sensor cannot, or gives non-finite values or invalid rows.
+  void measure_desired(Plant& plant, double time);
+
+  // Measures every sensor now and stacks the rows. Returns the stop when a
+  // sensor fails, loses a feature or gives a non-finite value (naming the
+  // sensor, the buffer, the feature and the column).
+  std::optional<StopRequest> measure(int64_t iteration, double time);
+
+  int k() const { return k_; }
+  int k2() const { return k2_; }
+  const std::vector<SensorSlot>& slots() const { return slots_; }
+
+  // The stacked task of the last measure(), control frame.
+  const VectorX& s() const { return s_; }
+  const VectorX& s_star() const { return s_star_; }
+  const VectorX& e() const { return e_; }  // s - s*, angle rows wrapped by their period
+  const RowMajorL& L_hat() const { return L_hat_; }
+  const RowMajorL& L_star() const { return L_star_; }
+  const RowMajorL& L_true() const { return L_true_; }
+  // Every primary sensor gave its exact L_true (else the stability product is unknown).
+  bool has_L_true() const { return has_true_; }
+  const std::vector<uint8_t>& valid() const { return valid_; }
+  const VectorX& s2() const { return s2_; }
+  const RowMajorL& L2() const { return L2_; }
+
+ private:
+  const world::World& world_;
+  int control_frame_;
+  std::vector<SensorSlot> slots_;
+  int k_ = 0, k2_ = 0;
+  VectorX s_, s_star_, e_, s2_;
+  RowMajorL L_hat_, L_star_, L_true_, L2_;
+  std::vector<uint8_t> valid_;
+  bool has_true_ = false;
+};
+
+// Wraps an angle difference into (-period/2, period/2]; period <= 0: as is.
+double wrap_angle(double d, double period);
+
+// "" when every value is finite, else where the first non-finite one is:
+// "sensor 'p' returned a non-finite value in L_true: feature p_x0 (row 0), column w_y (nan)".
+// `columns` names the buffer's columns (one for s, six for L).
+std::string first_non_finite(const std::string& sensor, const char* buffer, const double* values, int rows, int cols,
+                             const std::vector<std::string>& row_names);
+
+}  // namespace servosim::host

@@ -1,0 +1,105 @@
+#include "servosim/host/model.hpp"
+
+#include "servosim/loader/plugin_error.hpp"
+
+namespace servosim::host {
+
+namespace {
+
+std::string at(const scene::SourceMark& mark) {
+  const std::string m = loader::format_mark(mark);
+  return m.empty() ? "" : m + ": ";
+}
+
+// The plugin `name` of `kind` with the entry's parameters validated.
+// `label` names the entry in messages ("sensors[0] (points)", "controller"),
+// `field` and `description` its parameters' ("sensors[0]", "sensor 'points'").
+ResolvedPlugin resolve(const loader::PluginRegistry& registry, const std::string& name, servosim_kind kind,
+                       const std::vector<scene::PluginParam>& params, const scene::SourceMark& mark,
+                       const std::string& label, const std::string& field, const std::string& description) {
+  ResolvedPlugin out;
+  try {
+    out.plugin = registry.get(name, kind);
+  } catch (const loader::PluginError& e) {  // points at the plugin name
+    throw SetupError(at(mark) + label + ": " + e.what());
+  }
+  try {
+    loader::ParamOwner owner;
+    owner.field = field;
+    owner.description = description;
+    owner.mark = mark;
+    out.params = loader::validate_params(out.plugin, params, owner);
+  } catch (const loader::PluginError& e) {  // already names the parameter's file:line:col
+    throw SetupError(e.what());
+  }
+  return out;
+}
+
+// True when `camera` is the controlled camera or carried by it (through
+// mounts): its twist is then the control frame's moved by a constant [6.6].
+bool moves_with_control_frame(const scene::Scene& scene, const std::string& camera) {
+  std::string name = camera;
+  for (std::size_t hops = 0; hops <= scene.cameras.size(); ++hops) {
+    if (name == scene.cameras.front().name) return true;
+    const scene::Camera* c = scene.find_camera(name);
+    if (c == nullptr || c->mount.empty()) return false;
+    name = c->mount;
+  }
+  return false;
+}
+
+}  // namespace
+
+Model::Model(scene::Scene scene, const loader::PluginRegistry& registry) : scene_(std::move(scene)) {
+  if (scene_.cameras.empty()) throw SetupError(scene_.file + ": the scene has no camera to control");
+  const std::string& controlled = scene_.cameras.front().name;
+  bool primary = false;
+  for (std::size_t i = 0; i < scene_.sensors.size(); ++i) {
+    const scene::Sensor& spec = scene_.sensors[i];
+    const std::string where = at(spec.mark) + sensor_label(i) + ": ";
+    if (scene_.find_camera(spec.camera) == nullptr && scene_.find_body(spec.camera) == nullptr)
+      throw SetupError(where + "unknown frame '" + spec.camera + "'");
+    if (!moves_with_control_frame(scene_, spec.camera))
+      throw SetupError(where + "camera '" + spec.camera + "' does not move with the controlled camera '" + controlled +
+                       "' (a fixed, eye-to-hand camera [6.9]-[6.11] is not supported yet): put the sensor on '" +
+                       controlled + "' or on a camera mounted on it (mount: {body: " + controlled + ", ...})");
+    sensors_.push_back(resolve(registry, spec.plugin, SERVOSIM_KIND_SENSOR, spec.params, spec.plugin_mark,
+                               sensor_label(i), "sensors[" + std::to_string(i) + "]", "sensor '" + spec.name + "'"));
+    primary = primary || spec.role == scene::Sensor::Role::Primary;
+  }
+  if (!primary) throw SetupError(scene_.file + ": no primary sensor: nothing to regulate");
+  const scene::Controller& c = scene_.controller;
+  controller_ = resolve(registry, c.plugin, SERVOSIM_KIND_CONTROLLER, c.params, c.plugin_mark, "controller",
+                        "controller", "the controller");
+}
+
+std::string Model::sensor_label(std::size_t i) const {
+  return "sensors[" + std::to_string(i) + "] (" + scene_.sensors.at(i).name + ")";
+}
+
+uint64_t instance_seed(uint64_t scene_seed, const std::string& instance_name) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a offset basis
+  for (const unsigned char c : instance_name) {
+    h ^= c;
+    h *= 1099511628211ull;  // FNV prime
+  }
+  uint64_t z = scene_seed ^ h;  // splitmix64 finalizer
+  z += 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+loader::PluginRegistry registry_for(const scene::Scene& scene, const std::vector<std::string>& extra_dirs) {
+  std::vector<std::string> first = extra_dirs;
+  first.insert(first.end(), scene.plugin_path.begin(), scene.plugin_path.end());
+  first.push_back(scene.directory);
+  return loader::PluginRegistry(loader::PluginRegistry::default_search_path(first));
+}
+
+std::shared_ptr<const Model> make_model(scene::Scene scene, const std::vector<std::string>& extra_dirs) {
+  const loader::PluginRegistry registry = registry_for(scene, extra_dirs);
+  return std::make_shared<const Model>(std::move(scene), registry);
+}
+
+}  // namespace servosim::host

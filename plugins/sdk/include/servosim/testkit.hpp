@@ -1,0 +1,504 @@
+// The plugin author's test kit: test a built plugin through its C ABI, as the
+// host drives it, without the host. Header-only; link servosim::testkit (the
+// SDK and libdl). Independent of any test framework: the functions return
+// results and throw std::runtime_error on misuse, a GoogleTest (or any) test
+// asserts on them. docs/plugins.md, "Testing a plugin", walks through it.
+//
+//   servosim::testkit::FakeHost host;                    // frames, targets, cameras you choose
+//   host.set_camera("camera", {800, 800, 320, 240, 640, 480});
+//   host.place("target", Pose::Identity());
+//   host.current["camera"] = wMc;  host.desired["camera"] = wMc_star;
+//   host.set_target("square", SERVOSIM_GEOMETRY_POINTS, {...}, 0.0, "target");
+//   const servosim_plugin& plugin = servosim::testkit::load_plugin("build/plugins/my_sensor.so");
+//   servosim::testkit::SensorUnderTest sensor(plugin, host, {{"target", "square"}});
+//   const auto m = sensor.measure();                     // s, L_hat, L_true, valid, status
+//   const auto check = servosim::testkit::check_jacobian(sensor, host);
+//   EXPECT_TRUE(check.L_hat.within(1e-6)) << check.report();
+#pragma once
+
+#include <dlfcn.h>
+
+#include <cstring>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "servosim/jacobian_check.hpp"
+#include "servosim/math/se3.hpp"
+#include "servosim/math/types.hpp"
+#include "servosim/plugin_abi.h"
+#include "servosim/sdk.hpp"
+
+namespace servosim::testkit {
+
+using Params = std::vector<std::pair<std::string, std::string>>;
+
+// The host services over plain maps, with the host's contract: a frame or
+// camera named NULL is `own_frame`; an unknown frame, target or camera gives
+// SERVOSIM_BAD_PARAMETER; so does a bad ray. The tables stay at a fixed
+// address: do not copy or move a FakeHost while an instance uses it.
+class FakeHost {
+ public:
+  struct Target {
+    int32_t kind = SERVOSIM_GEOMETRY_POINTS;  // servosim_geometry_kind
+    std::vector<Vector3> points;              // segments: 2 per segment; sphere: the centre
+    double radius = 0.0;
+    std::string body = "world";
+  };
+  // The first hit of a ray (origin, unit direction, max distance), or nullopt.
+  using RayCaster = std::function<std::optional<sdk::RayHit>(const Vector3&, const Vector3&, double)>;
+
+  FakeHost() {
+    table_.struct_size = sizeof(servosim_host);
+    table_.abi_version = SERVOSIM_ABI_VERSION;
+    table_.context = this;
+    table_.time = [](void* c) { return self(c).time; };
+    table_.log = [](void* c, int32_t level, const char* message) {
+      self(c).logs.push_back(std::to_string(level) + ":" + (message ? message : "(null)"));
+    };
+    table_.frame_pose = &frame_pose;
+    table_.target_geometry = &target_geometry;
+    table_.camera_model = &camera_model;
+    table_.cast_ray = &cast_ray_service;
+    current["world"] = desired["world"] = Pose::Identity();
+  }
+  FakeHost(const FakeHost&) = delete;
+  FakeHost& operator=(const FakeHost&) = delete;
+
+  const servosim_host* table() const { return &table_; }
+  // The table itself, e.g. to shorten struct_size and play a host of an older revision.
+  servosim_host& raw() { return table_; }
+
+  double time = 0.0;
+  std::string own_frame = "camera";
+  std::map<std::string, Pose> current, desired;  // wMf now and at the desired configuration
+  std::map<std::string, Target> targets;
+  std::map<std::string, sdk::CameraModel> true_cameras, model_cameras;  // no model: the truth
+  RayCaster ray_caster;                                                 // empty: nothing is ever hit
+  std::vector<std::string> logs;                                        // "<level>:<message>"
+
+  // A frame that is the same now and at the desired configuration.
+  void place(const std::string& frame, const Pose& wMf) { current[frame] = desired[frame] = wMf; }
+  void set_target(const std::string& name, int32_t kind, const std::vector<Vector3>& points, double radius = 0.0,
+                  const std::string& body = "world") {
+    targets[name] = Target{kind, points, radius, body};
+  }
+  void set_camera(const std::string& name, const sdk::CameraModel& truth) {
+    true_cameras[name] = truth;
+    model_cameras.erase(name);
+  }
+  void set_camera(const std::string& name, const sdk::CameraModel& truth, const sdk::CameraModel& model) {
+    true_cameras[name] = truth;
+    model_cameras[name] = model;
+  }
+
+ private:
+  static FakeHost& self(void* c) { return *static_cast<FakeHost*>(c); }
+
+  static servosim_status frame_pose(void* c, const char* frame, int32_t at, double out[12]) {
+    FakeHost& h = self(c);
+    if (!out || (at != SERVOSIM_AT_CURRENT && at != SERVOSIM_AT_DESIRED)) return SERVOSIM_BAD_PARAMETER;
+    const auto& frames = at == SERVOSIM_AT_DESIRED ? h.desired : h.current;
+    const auto it = frames.find(frame ? std::string(frame) : h.own_frame);
+    if (it == frames.end()) return SERVOSIM_BAD_PARAMETER;
+    for (int r = 0; r < 3; ++r) {
+      for (int col = 0; col < 3; ++col) out[4 * r + col] = it->second.linear()(r, col);
+      out[4 * r + 3] = it->second.translation()(r);
+    }
+    return SERVOSIM_OK;
+  }
+
+  static servosim_status target_geometry(void* c, const char* name, servosim_geometry* out) {
+    FakeHost& h = self(c);
+    const auto it = name ? h.targets.find(name) : h.targets.end();
+    if (it == h.targets.end() || !out) return SERVOSIM_BAD_PARAMETER;
+    const Target& t = it->second;
+    h.xyz_.clear();  // valid until the plugin's call returns, as the ABI says
+    for (const Vector3& p : t.points) h.xyz_.insert(h.xyz_.end(), {p.x(), p.y(), p.z()});
+    const int32_t n = static_cast<int32_t>(t.points.size());
+    servosim_geometry g{};
+    g.struct_size = sizeof g;
+    g.kind = t.kind;
+    g.count = t.kind == SERVOSIM_GEOMETRY_SEGMENTS ? n / 2 : n;
+    g.xyz = h.xyz_.empty() ? nullptr : h.xyz_.data();
+    g.radius = t.radius;
+    g.body = t.body.c_str();
+    write_fitting(g, out);
+    return SERVOSIM_OK;
+  }
+
+  static servosim_status camera_model(void* c, const char* camera, int32_t truth, servosim_camera_model* out) {
+    FakeHost& h = self(c);
+    if (!out) return SERVOSIM_BAD_PARAMETER;
+    const std::string name = camera ? camera : h.own_frame;
+    const auto t = h.true_cameras.find(name);
+    if (t == h.true_cameras.end()) return SERVOSIM_BAD_PARAMETER;
+    const auto m = h.model_cameras.find(name);
+    const sdk::CameraModel& K = truth || m == h.model_cameras.end() ? t->second : m->second;
+    servosim_camera_model cm{};
+    cm.struct_size = sizeof cm;
+    cm.width = K.width;
+    cm.height = K.height;
+    cm.fx = K.fx;
+    cm.fy = K.fy;
+    cm.cx = K.cx;
+    cm.cy = K.cy;
+    write_fitting(cm, out);
+    return SERVOSIM_OK;
+  }
+
+  static servosim_status cast_ray_service(void* c, const servosim_ray* ray, servosim_ray_hit* out) {
+    FakeHost& h = self(c);
+    if (!ray || !out) return SERVOSIM_BAD_PARAMETER;
+    const Vector3 o(ray->origin[0], ray->origin[1], ray->origin[2]);
+    const Vector3 d(ray->direction[0], ray->direction[1], ray->direction[2]);
+    if (!o.allFinite() || !d.allFinite() || !(d.norm() > 0.0) || !std::isfinite(ray->max_distance) ||
+        !(ray->max_distance > 0.0))
+      return SERVOSIM_BAD_PARAMETER;
+    const auto hit = h.ray_caster ? h.ray_caster(o, d.normalized(), ray->max_distance) : std::nullopt;
+    if (!hit || hit->distance > ray->max_distance) return SERVOSIM_FEATURE_LOST;
+    servosim_ray_hit r{};
+    r.struct_size = sizeof r;
+    r.distance = hit->distance;
+    for (int i = 0; i < 3; ++i) r.normal[i] = hit->normal(i);
+    write_fitting(r, out);
+    return SERVOSIM_OK;
+  }
+
+  template <typename T>
+  static void write_fitting(const T& value, T* out) {
+    const uint32_t size = out->struct_size;
+    std::memcpy(static_cast<void*>(out), &value, std::min<std::size_t>(size, sizeof(T)));
+    out->struct_size = size;
+  }
+
+  servosim_host table_{};
+  std::vector<double> xyz_;
+};
+
+// A plugin library, loaded once per process (RTLD_LOCAL, as the host does),
+// its descriptor and tables read by the ABI's size rule. Throws
+// std::runtime_error saying why a library is not a usable plugin.
+inline const servosim_plugin& load_plugin(const std::string& path) {
+  struct Loaded {
+    servosim_plugin descriptor{};
+    servosim_sensor_api sensor{};
+    servosim_controller_api controller{};
+  };
+  static std::map<std::string, std::unique_ptr<Loaded>> loaded;
+  if (const auto it = loaded.find(path); it != loaded.end()) return it->second->descriptor;
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) throw std::runtime_error("testkit: cannot load " + path + ": " + dlerror());
+  void* symbol = dlsym(handle, SERVOSIM_ENTRY_POINT);
+  if (!symbol) throw std::runtime_error("testkit: " + path + " has no entry point " SERVOSIM_ENTRY_POINT);
+  const servosim_plugin* d = reinterpret_cast<servosim_plugin_entry_fn>(symbol)(SERVOSIM_ABI_VERSION);
+  if (!d) throw std::runtime_error("testkit: " + path + ": the entry point returned NULL");
+  if (d->abi_version != SERVOSIM_ABI_VERSION)
+    throw std::runtime_error("testkit: " + path + ": ABI version " + std::to_string(d->abi_version));
+  auto copy = [&](const auto* in, std::size_t min_size, auto& out, const char* what) {
+    if (!in || in->struct_size < min_size || in->struct_size > sizeof(out))
+      throw std::runtime_error("testkit: " + path + ": " + what + " missing or of an unknown size");
+    std::memcpy(static_cast<void*>(&out), in, in->struct_size);
+  };
+  auto l = std::make_unique<Loaded>();
+  copy(d, SERVOSIM_PLUGIN_SIZE_2_0, l->descriptor, "descriptor");
+  if (l->descriptor.kind == SERVOSIM_KIND_SENSOR) {
+    copy(l->descriptor.sensor, SERVOSIM_SENSOR_API_SIZE_2_0, l->sensor, "sensor table");
+    l->descriptor.sensor = &l->sensor;
+  } else {
+    copy(l->descriptor.controller, SERVOSIM_CONTROLLER_API_SIZE_2_0, l->controller, "controller table");
+    l->descriptor.controller = &l->controller;
+  }
+  return loaded.emplace(path, std::move(l)).first->second->descriptor;
+}
+
+// What create() said.
+struct CreateResult {
+  servosim_status status = SERVOSIM_OK;
+  std::string error;
+};
+
+// What one row of s is (servosim_feature_info), copied.
+struct Row {
+  std::string name;
+  double period = 0.0;
+  int32_t kind = SERVOSIM_FEATURE_GENERIC;
+  int32_t point = 0;
+  int32_t units = SERVOSIM_IMAGE_NORMALIZED;
+};
+
+// One measure().
+struct Measurement {
+  servosim_status status = SERVOSIM_ERROR;
+  std::string error;  // last_error when status != OK
+  Eigen::VectorXd s;
+  Eigen::MatrixXd L_hat, L_true;  // L_true: when asked for
+  bool has_L_true = false;        // the plugin declared it gave L_true
+  std::vector<uint8_t> valid;
+
+  bool ok() const { return status == SERVOSIM_OK; }
+  bool all_valid() const {
+    for (uint8_t v : valid)
+      if (v != 1) return false;
+    return true;
+  }
+};
+
+namespace detail {
+
+inline CreateResult create(const servosim_plugin& plugin, const FakeHost& host, const Params& params, void** self,
+                           const std::string& name, uint64_t seed) {
+  std::vector<servosim_param> raw;
+  for (const auto& [key, value] : params)
+    raw.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), key.c_str(), value.c_str()});
+  servosim_create_info info{};
+  info.struct_size = sizeof info;
+  info.host = host.table();
+  info.instance_name = name.c_str();
+  info.params = raw.empty() ? nullptr : raw.data();
+  info.param_count = static_cast<int32_t>(raw.size());
+  info.seed = seed;
+  char error[1024] = "";
+  CreateResult r;
+  r.status = plugin.create(&info, self, error, sizeof error);
+  r.error = error;
+  return r;
+}
+
+}  // namespace detail
+
+// Parameters the way the host gives them: every declared one, the defaults
+// filled in where `params` does not name it (the host does this before
+// create(); a plugin's SDK accepts either).
+inline Params with_defaults(const servosim_plugin& plugin, Params params) {
+  for (int32_t i = 0; i < plugin.param_count; ++i) {
+    const servosim_param_spec& spec = *SERVOSIM_ELEMENT(servosim_param_spec, plugin.params, i);
+    bool given = false;
+    for (const auto& p : params) given = given || p.first == spec.name;
+    if (!given && spec.default_value) params.emplace_back(spec.name, spec.default_value);
+  }
+  return params;
+}
+
+// One sensor instance over a FakeHost; destroyed with the object.
+class SensorUnderTest {
+ public:
+  // Throws std::runtime_error with the plugin's message if create() refuses.
+  SensorUnderTest(const servosim_plugin& plugin, const FakeHost& host, const Params& params,
+                  const std::string& name = "sensor", uint64_t seed = 0)
+      : plugin_(plugin) {
+    if (plugin.kind != SERVOSIM_KIND_SENSOR) throw std::runtime_error("testkit: not a sensor plugin");
+    const CreateResult r = detail::create(plugin, host, params, &self_, name, seed);
+    if (r.status != SERVOSIM_OK) throw std::runtime_error("testkit: create failed: " + r.error);
+  }
+  ~SensorUnderTest() {
+    if (self_) plugin_.destroy(self_);
+  }
+  SensorUnderTest(const SensorUnderTest&) = delete;
+  SensorUnderTest& operator=(const SensorUnderTest&) = delete;
+
+  // create() alone: the status and message of a refusal (an accepted instance is destroyed at once).
+  static CreateResult try_create(const servosim_plugin& plugin, const FakeHost& host, const Params& params) {
+    void* self = nullptr;
+    CreateResult r = detail::create(plugin, host, params, &self, "sensor", 0);
+    if (self) plugin.destroy(self);
+    return r;
+  }
+
+  const servosim_plugin& plugin() const { return plugin_; }
+  void* self() const { return self_; }
+  int dimension() const { return plugin_.sensor->dimension(self_); }
+
+  // Every row's declaration; throws std::runtime_error if feature_info() fails.
+  std::vector<Row> rows() const {
+    std::vector<Row> out;
+    for (int r = 0; r < dimension(); ++r) {
+      servosim_feature_info info{};
+      info.struct_size = sizeof info;
+      const servosim_status st = plugin_.sensor->feature_info(self_, r, &info);
+      if (st != SERVOSIM_OK) throw std::runtime_error("testkit: feature_info(" + std::to_string(r) + ") failed: " + error());
+      out.push_back(Row{info.name ? info.name : "(null)", info.period, info.kind, info.point, info.units});
+    }
+    return out;
+  }
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const Row& r : rows()) out.push_back(r.name);
+    return out;
+  }
+  std::vector<double> periods() const {
+    std::vector<double> out;
+    for (const Row& r : rows()) out.push_back(r.period);
+    return out;
+  }
+
+  // measure() into fresh buffers pre-filled with garbage (1e300, valid = 7),
+  // so that an entry nobody writes (neither the plugin nor its SDK) shows up.
+  Measurement measure(int32_t at = SERVOSIM_AT_CURRENT, bool for_s_star = false, bool want_L_true = true) const {
+    const int k = dimension();
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+    Eigen::VectorXd s = Eigen::VectorXd::Constant(k, 1e300);
+    RowMajor L_hat = RowMajor::Constant(k, 6, 1e300), L_true = RowMajor::Constant(k, 6, 1e300);
+    Measurement m;
+    m.valid.assign(static_cast<std::size_t>(k), 7);
+    servosim_sensor_output out{};
+    out.struct_size = sizeof out;
+    out.k = k;
+    out.s = s.data();
+    out.L_hat = L_hat.data();
+    out.L_true = want_L_true ? L_true.data() : nullptr;
+    out.valid = m.valid.data();
+    servosim_measure_request request{};
+    request.struct_size = sizeof request;
+    request.at = at;
+    request.purpose = for_s_star ? SERVOSIM_FOR_S_STAR : SERVOSIM_FOR_S;
+    request.iteration = -1;
+    m.status = plugin_.sensor->measure(self_, &request, &out);
+    if (m.status != SERVOSIM_OK) m.error = error();
+    m.s = s;
+    m.L_hat = L_hat;
+    m.has_L_true = out.has_L_true != 0;
+    if (want_L_true) m.L_true = L_true;
+    return m;
+  }
+
+  std::string error() const {
+    const char* e = plugin_.last_error(self_);
+    return e ? e : "";
+  }
+
+ private:
+  const servosim_plugin& plugin_;
+  void* self_ = nullptr;
+};
+
+// Central differences of s under motions of `frame` (default: the host's
+// own frame) along each twist generator, wMf <- wMf exp(+-h xi_j), angle
+// rows wrapped by their periods: the numerical twin of L. The frame is put
+// back afterwards. Throws std::runtime_error when a perturbed measure fails.
+inline Eigen::MatrixXd finite_difference_L(const SensorUnderTest& sensor, FakeHost& host, double h = 1e-6,
+                                           const std::string& frame = {}) {
+  const std::string f = frame.empty() ? host.own_frame : frame;
+  const Pose wMf = host.current.at(f);
+  const auto s_at = [&](const Vector6& xi) {
+    host.current[f] = wMf * se3_exp(xi);
+    const Measurement m = sensor.measure(SERVOSIM_AT_CURRENT, false, false);
+    host.current[f] = wMf;
+    if (!m.ok()) throw std::runtime_error("testkit: measure failed at a perturbed pose: " + m.error);
+    return m.s;
+  };
+  return jacobian::central_differences(s_at, sensor.dimension(), sensor.periods(), h);
+}
+
+// L_hat and L_true at the host's configuration against finite_difference_L.
+struct JacobianCheck {
+  Measurement measured;
+  Eigen::MatrixXd numeric;
+  jacobian::Comparison L_hat, L_true;  // L_true: rows empty when the plugin gives none
+
+  // The worst rows, for a failure message.
+  std::string report() const {
+    std::ostringstream os;
+    const auto show = [&](const char* name, const jacobian::Comparison& c) {
+      if (c.rows.empty()) {
+        os << name << ": not given\n";
+        return;
+      }
+      const jacobian::RowError& w = c.worst();
+      os << name << ": worst row " << w.row << ", column " << jacobian::twist_name(w.column) << ": analytic "
+         << w.analytic << ", finite differences " << w.numeric << " (relative error " << w.error << ")\n";
+    };
+    show("L_hat", L_hat);
+    show("L_true", L_true);
+    os << "L_hat:\n" << measured.L_hat << "\nfinite differences:\n" << numeric << "\n";
+    return os.str();
+  }
+};
+
+inline JacobianCheck check_jacobian(const SensorUnderTest& sensor, FakeHost& host, double h = 1e-6,
+                                    double floor = 1e-6) {
+  JacobianCheck c;
+  c.measured = sensor.measure();
+  if (!c.measured.ok()) throw std::runtime_error("testkit: measure failed: " + c.measured.error);
+  c.numeric = finite_difference_L(sensor, host, h);
+  c.L_hat = jacobian::compare(c.measured.L_hat, c.numeric, floor);
+  if (c.measured.has_L_true) c.L_true = jacobian::compare(c.measured.L_true, c.numeric, floor);
+  return c;
+}
+
+// One controller instance over a FakeHost.
+class ControllerUnderTest {
+ public:
+  ControllerUnderTest(const servosim_plugin& plugin, const FakeHost& host, const Params& params)
+      : plugin_(plugin) {
+    if (plugin.kind != SERVOSIM_KIND_CONTROLLER) throw std::runtime_error("testkit: not a controller plugin");
+    const CreateResult r = detail::create(plugin, host, params, &self_, "controller", 0);
+    if (r.status != SERVOSIM_OK) throw std::runtime_error("testkit: create failed: " + r.error);
+  }
+  ~ControllerUnderTest() {
+    if (self_) plugin_.destroy(self_);
+  }
+  ControllerUnderTest(const ControllerUnderTest&) = delete;
+  ControllerUnderTest& operator=(const ControllerUnderTest&) = delete;
+
+  struct Result {
+    servosim_status status = SERVOSIM_ERROR;
+    std::string error;
+    Vector6 v = Vector6::Zero();
+    Eigen::MatrixXd D;  // 6 x k when the controller gave it, else empty
+    int rank = -1;
+    double cond = 0.0;
+  };
+
+  // compute() on e = s - s* with L_hat (k x 6) and L_star, gain lambda.
+  Result compute(const Eigen::VectorXd& s, const Eigen::VectorXd& s_star, const Eigen::MatrixXd& L_hat,
+                 const Eigen::MatrixXd& L_star, double lambda, double dt = 0.04, int64_t iteration = 0) const {
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+    const int k = static_cast<int>(s.size());
+    const Eigen::VectorXd e = s - s_star;
+    const RowMajor L = L_hat, Ls = L_star;
+    const std::vector<uint8_t> valid(static_cast<std::size_t>(k), 1);
+    const double zero[6] = {0, 0, 0, 0, 0, 0};
+    servosim_controller_input in{};
+    in.struct_size = sizeof in;
+    in.k = k;
+    in.s = s.data();
+    in.s_star = s_star.data();
+    in.e = e.data();
+    in.L_hat = L.data();
+    in.L_star = Ls.data();
+    in.valid = valid.data();
+    in.lambda = lambda;
+    in.dt = dt;
+    in.iteration = iteration;
+    in.v_applied = zero;
+    Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> D(6, k);
+    servosim_controller_output out{};
+    out.struct_size = sizeof out;
+    out.D = D.data();
+    out.rank = -1;
+    Result r;
+    r.status = plugin_.controller->compute(self_, &in, &out);
+    if (r.status != SERVOSIM_OK) {
+      const char* m = plugin_.last_error(self_);
+      r.error = m ? m : "";
+    }
+    r.v = Eigen::Map<const Vector6>(out.v);
+    if (out.has_D) r.D = D;
+    r.rank = out.rank;
+    r.cond = out.cond;
+    return r;
+  }
+
+ private:
+  const servosim_plugin& plugin_;
+  void* self_ = nullptr;
+};
+
+}  // namespace servosim::testkit
