@@ -1,7 +1,8 @@
 // servosim: the command line. `servosim --help` lists the commands.
 //
 // Exit codes: 0 the task converged (or the command succeeded), 1 the task did
-// not converge, 2 bad input (scene, plugin, parameters, arguments).
+// not converge, 2 bad input (scene, plugin, parameters, arguments); check
+// --jacobian: 1 an interaction matrix is wrong, 3 it could not check them all.
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <iostream>
 
 #include "run_outputs.hpp"
+#include "servosim/host/jacobian_check.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/loader/plugin_error.hpp"
@@ -31,7 +33,15 @@ struct Options {
   std::vector<std::string> plugin_path;
   bool quiet = false;
   bool no_plots = false;
+  bool jacobian = false;  // check --jacobian
+  double tolerance = host::JacobianOptions{}.tolerance;
+  bool verbose = false;
 };
+
+// check --jacobian: 0 every check passes, 1 a Jacobian beyond the tolerance,
+// 2 bad input, 3 some rows or sensors could not be checked (the rest pass).
+constexpr int kJacobianFails = 1;
+constexpr int kJacobianIncomplete = 3;
 
 void print_progress(const host::RunResult& r, long max_iterations) {
   const auto n = r.log.num_rows();
@@ -71,6 +81,14 @@ int check(const Options& opt) {
   // Building the simulation resolves every plugin, validates its parameters,
   // creates the instances and measures s*: everything but the run.
   host::Simulation sim(host::make_model(scene, opt.plugin_path));
+  if (opt.jacobian) {
+    host::JacobianOptions options;
+    options.tolerance = opt.tolerance;
+    const host::JacobianReport report = host::check_jacobians(sim, options);
+    std::cout << opt.scene << ": scene OK; checking the interaction matrices\n"
+              << host::format_jacobian_report(report, opt.verbose);
+    return report.failed() ? kJacobianFails : report.complete() ? 0 : kJacobianIncomplete;
+  }
   std::cout << opt.scene << ": OK (" << scene.sensors.size() << " sensor(s), " << sim.s_star().size()
             << " features, controller " << scene.controller.plugin << ")\n";
   return 0;
@@ -90,7 +108,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "servosim 0.1.0");
   app.require_subcommand(1);
   app.footer(
-      "Exit codes: 0 the task converged (or the command succeeded), 1 it did not converge, 2 bad input.\n"
+      "Exit codes: 0 the task converged (or the command succeeded), 1 it did not converge, 2 bad input\n"
+      "(check --jacobian: see servosim check --help).\n"
       "Example: servosim run scenes/square_ibvs_mean.yaml --out out/square_ibvs_mean\n"
       "Scene format: docs/scene-format.md; outputs: docs/outputs.md");
   Options opt;
@@ -105,6 +124,23 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = app.add_subcommand("check", "Validate a scene and its plugins without running it");
   check_cmd->add_option("scene", opt.scene, "Scene file (YAML)")->required()->check(CLI::ExistingFile);
   check_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
+  CLI::Option* jacobian =
+      check_cmd->add_flag("--jacobian", opt.jacobian,
+                          "Also check every sensor's interaction matrix against finite differences of its "
+                          "features, at the initial and at the desired pose");
+  check_cmd->add_option("--tolerance", opt.tolerance, "With --jacobian: largest relative error per row")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber)
+      ->needs(jacobian);
+  check_cmd->add_flag("--verbose", opt.verbose, "With --jacobian: print the full matrices")->needs(jacobian);
+  check_cmd->footer(
+      "Exit codes: 0 the scene is valid (--jacobian: every check passes),\n"
+      "            1 (--jacobian) an interaction matrix is beyond the tolerance,\n"
+      "            2 bad input (scene, plugin, parameters, arguments),\n"
+      "            3 (--jacobian) some features could not be checked (invalid at a pose, or a measure\n"
+      "              failed); every one that could be checked passes.\n"
+      "--jacobian judges L_true, the plugin's exact matrix, when the plugin gives it, else L_hat. L_hat's\n"
+      "deviation is always printed: with depth: desired or constant, or model_intrinsics, it differs by design.");
 
   CLI::App* plugins_cmd = app.add_subcommand("plugins", "List the plugins found, their kind, version and parameters");
   plugins_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");

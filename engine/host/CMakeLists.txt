@@ -4,6 +4,7 @@ add_subdirectory(loader)
 add_library(servosim_host
   src/diagnostics.cpp
   src/host_services.cpp
+  src/jacobian_check.cpp
   src/model.cpp
   src/plant.cpp
   src/sensor_stack.cpp

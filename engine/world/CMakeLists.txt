@@ -3,7 +3,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 find_package(assimp REQUIRED)
 
-add_library(servosim_world src/world.cpp)
+add_library(servosim_world src/world.cpp src/world_model.cpp)
 add_library(servosim::world ALIAS servosim_world)
 target_include_directories(servosim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(servosim_world PUBLIC servosim_scene servosim_math PRIVATE PkgConfig::BULLET assimp::assimp)

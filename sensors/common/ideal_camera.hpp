@@ -25,8 +25,9 @@ inline Pose cdMc_at(const sdk::Context& ctx, sdk::At at, const Pose& wMc) {
 
 class IdealCamera {
  public:
-  explicit IdealCamera(const sdk::Context& ctx)
-      : ctx_(ctx), truth_(ctx.true_camera_model()), model_(ctx.camera_model()) {}
+  // Throws std::invalid_argument (the scene's fault) when the sensor's frame
+  // is not a camera.
+  explicit IdealCamera(const sdk::Context& ctx) : ctx_(ctx), truth_(intrinsics(ctx, true)), model_(intrinsics(ctx, false)) {}
 
   // Pose of a frame in this camera, now or at the desired configuration.
   Pose cMf(const std::string& frame, sdk::At at) const {
@@ -53,6 +54,17 @@ class IdealCamera {
   const sdk::CameraModel& true_model() const { return truth_; }
 
  private:
+  static sdk::CameraModel intrinsics(const sdk::Context& ctx, bool truth) {
+    try {
+      return truth ? ctx.true_camera_model() : ctx.camera_model();
+    } catch (const sdk::Error& e) {
+      if (e.status() != SERVOSIM_BAD_PARAMETER) throw;
+      throw std::invalid_argument(ctx.plugin_name() + ": the frame '" + ctx.frame_name() + "' of sensor '" +
+                                  ctx.instance_name() + "' is not a camera (it has no intrinsics): put the sensor on a "
+                                  "camera");
+    }
+  }
+
   const sdk::Context& ctx_;
   sdk::CameraModel truth_;
   sdk::CameraModel model_;

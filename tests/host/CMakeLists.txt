@@ -1,7 +1,7 @@
 # tests/host: whole runs through the Simulation (scene file -> plugins -> loop),
 # with the plugins built in this tree, and the servosim command itself.
 set(HOST_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
-foreach(fixture faulty_sensor faulty_controller)
+foreach(fixture faulty_sensor faulty_controller wrong_jacobian rank_deficient_sensor)
   servosim_add_plugin(host_fixture_${fixture} SOURCES fixtures/${fixture}.cpp OUTPUT_NAME ${fixture}
                       OUTPUT_DIRECTORY ${HOST_FIXTURE_DIR} NO_INSTALL)
 endforeach()
@@ -11,7 +11,7 @@ set(host_defines SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERVOSIM_TEST_SCENE
 
 # servosim_host_test(<name> <plugins the runs load>...)
 function(servosim_host_test name)
-  servosim_add_test(host_${name} ${name}.cpp LIBS servosim_host servosim_scene servosim_vs servosim_math)
+  servosim_add_test(host_${name} ${name}.cpp LIBS servosim_host servosim_scene servosim_world servosim_vs servosim_math)
   target_compile_definitions(host_${name} PRIVATE ${host_defines})
   add_dependencies(host_${name} ${ARGN})
 endfunction()
@@ -20,3 +20,8 @@ servosim_host_test(closed_loop_test camera_points camera_lines camera_moments ca
 servosim_host_test(plugin_faults_test camera_points regulator host_fixture_faulty_sensor host_fixture_faulty_controller)
 servosim_host_test(cli_test servosim camera_points pose3d regulator)
 servosim_host_test(setup_test camera_points regulator)
+servosim_host_test(jacobian_check_test servosim camera_points camera_lines camera_moments camera_sphere pose3d regulator
+                   tracking hybrid host_fixture_wrong_jacobian)
+servosim_host_test(seams_test camera_points camera_sphere regulator hybrid host_fixture_faulty_sensor
+                   host_fixture_rank_deficient_sensor)
+servosim_host_test(host_stages_test camera_points regulator host_fixture_faulty_sensor)

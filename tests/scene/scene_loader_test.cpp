@@ -222,7 +222,7 @@ TEST(SceneLoader, FullSceneLoadsWithTheRightValues) {
   const Sensor& p = s.sensors[0];
   EXPECT_EQ(p.name, "points");
   EXPECT_EQ(p.plugin, "camera_points");
-  EXPECT_EQ(p.camera, "camera");
+  EXPECT_EQ(p.frame, "camera");
   EXPECT_EQ(p.role, Sensor::Role::Primary);
   EXPECT_EQ(p.desired, Sensor::Desired::Computed);
   ASSERT_EQ(p.params.size(), 5u);
@@ -715,7 +715,7 @@ TEST(SceneLoader, MountedCameraFollowsItsBody) {
   expect_pose(side.bMc, bMc, "bMc");
   expect_pose(side.wMc_initial, wMb * bMc, "mounted wMc_initial");
   expect_pose(side.wMc_desired, wMb * bMc, "mounted wMc_desired");
-  EXPECT_EQ(s.sensors[0].camera, "side");  // inserted before the minimal scene's own sensor
+  EXPECT_EQ(s.sensors[0].frame, "side");  // inserted before the minimal scene's own sensor
   // The free camera is unchanged by the mounted one.
   EXPECT_TRUE(s.cameras[0].mount.empty());
   expect_pose(s.cameras[0].wMc_initial, eigen_pose(Vector3(0, 0, -1), Matrix3::Identity()), "free wMc_initial");

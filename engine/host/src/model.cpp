@@ -1,6 +1,7 @@
 #include "servosim/host/model.hpp"
 
 #include "servosim/loader/plugin_error.hpp"
+#include "servosim/world/world_model.hpp"
 
 namespace servosim::host {
 
@@ -35,15 +36,20 @@ ResolvedPlugin resolve(const loader::PluginRegistry& registry, const std::string
   return out;
 }
 
-// True when `camera` is the controlled camera or carried by it (through
-// mounts): its twist is then the control frame's moved by a constant [6.6].
-bool moves_with_control_frame(const scene::Scene& scene, const std::string& camera) {
-  std::string name = camera;
-  for (std::size_t hops = 0; hops <= scene.cameras.size(); ++hops) {
+// True when `frame` is the controlled camera or carried by it (through the
+// mounts of cameras and frames): its twist is then the control frame's moved
+// by a constant [6.6].
+bool moves_with_control_frame(const scene::Scene& scene, const std::string& frame) {
+  std::string name = frame;
+  for (std::size_t hops = 0; hops <= scene.cameras.size() + scene.frames.size(); ++hops) {
     if (name == scene.cameras.front().name) return true;
-    const scene::Camera* c = scene.find_camera(name);
-    if (c == nullptr || c->mount.empty()) return false;
-    name = c->mount;
+    if (const scene::Camera* c = scene.find_camera(name); c != nullptr && !c->mount.empty()) {
+      name = c->mount;
+    } else if (const scene::Frame* f = scene.find_frame(name); f != nullptr) {
+      name = f->mount;
+    } else {
+      return false;
+    }
   }
   return false;
 }
@@ -57,17 +63,26 @@ Model::Model(scene::Scene scene, const loader::PluginRegistry& registry) : scene
   for (std::size_t i = 0; i < scene_.sensors.size(); ++i) {
     const scene::Sensor& spec = scene_.sensors[i];
     const std::string where = at(spec.mark) + sensor_label(i) + ": ";
-    if (scene_.find_camera(spec.camera) == nullptr && scene_.find_body(spec.camera) == nullptr)
-      throw SetupError(where + "unknown frame '" + spec.camera + "'");
-    if (!moves_with_control_frame(scene_, spec.camera))
-      throw SetupError(where + "camera '" + spec.camera + "' does not move with the controlled camera '" + controlled +
-                       "' (a fixed, eye-to-hand camera [6.9]-[6.11] is not supported yet): put the sensor on '" +
-                       controlled + "' or on a camera mounted on it (mount: {body: " + controlled + ", ...})");
+    if (scene_.find_camera(spec.frame) == nullptr && scene_.find_body(spec.frame) == nullptr &&
+        scene_.find_frame(spec.frame) == nullptr)
+      throw SetupError(where + "unknown frame '" + spec.frame + "'");
+    if (!moves_with_control_frame(scene_, spec.frame)) {
+      const char* what = scene_.find_camera(spec.frame) ? "camera" : scene_.find_frame(spec.frame) ? "frame" : "body";
+      throw SetupError(where + what + " '" + spec.frame + "' does not move with the controlled camera '" + controlled +
+                       "' (a fixed, eye-to-hand sensor [6.9]-[6.11] is not supported yet): put the sensor on '" +
+                       controlled + "' or on a camera or frame mounted on it (mount: {body: " + controlled +
+                       ", ...})");
+    }
     sensors_.push_back(resolve(registry, spec.plugin, SERVOSIM_KIND_SENSOR, spec.params, spec.plugin_mark,
                                sensor_label(i), "sensors[" + std::to_string(i) + "]", "sensor '" + spec.name + "'"));
     primary = primary || spec.role == scene::Sensor::Role::Primary;
   }
   if (!primary) throw SetupError(scene_.file + ": no primary sensor: nothing to regulate");
+  try {
+    world_ = std::make_shared<const world::WorldModel>(scene_);
+  } catch (const std::exception& e) {  // a mesh that cannot be read names the body and the file
+    throw SetupError(scene_.file + ": " + e.what());
+  }
   const scene::Controller& c = scene_.controller;
   controller_ = resolve(registry, c.plugin, SERVOSIM_KIND_CONTROLLER, c.params, c.plugin_mark, "controller",
                         "controller", "the controller");

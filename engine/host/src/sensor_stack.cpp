@@ -82,12 +82,13 @@ SensorStack::SensorStack(const Model& model, const world::World& world, const Se
     slot.spec = &spec;
     slot.label = model.sensor_label(i);
     slot.primary = spec.role == scene::Sensor::Role::Primary;
-    slot.frame = world.frame_index(spec.camera);
+    slot.frame = world.frame_index(spec.frame);
     const std::string where = at(spec.mark) + slot.label + ": ";
-    if (slot.frame < 0) throw SetupError(where + "unknown frame '" + spec.camera + "'");
-    slot.services = std::make_unique<InstanceServices>(services, slot.frame, spec.camera);
+    if (slot.frame < 0) throw SetupError(where + "unknown frame '" + spec.frame + "'");
+    slot.services = std::make_unique<InstanceServices>(services, slot.frame, spec.frame);
     try {
-      slot.instance.emplace(rp.plugin, slot.services->table(), spec.name, rp.params, instance_seed(seed, spec.name));
+      slot.instance.emplace(rp.plugin, slot.services->table(), spec.name, rp.params, instance_seed(seed, spec.name),
+                            spec.frame);
       slot.k = slot.instance->dimension();
       slot.rows = slot.instance->feature_rows();
     } catch (const loader::PluginError& e) {
@@ -132,6 +133,15 @@ void SensorStack::measure_desired(Plant& plant, double time) {
       if (!bad.empty()) throw SetupError(where + bad + " at the desired pose");
     }
   }
+}
+
+servosim_status SensorStack::measure_slot(std::size_t i, int32_t at, int32_t purpose, int64_t iteration, double time,
+                                          bool want_true) {
+  SensorSlot& slot = slots_.at(i);
+  servosim_sensor_output out = output_of(slot, slot.s.data(), slot.L_hat.data(), want_true);
+  const servosim_status st = slot.instance->measure(request(at, purpose, iteration, time), out);
+  slot.has_L_true = want_true && out.has_L_true != 0;
+  return st;
 }
 
 std::optional<StopRequest> SensorStack::measure(int64_t iteration, double time) {

@@ -10,15 +10,11 @@
 #include <sstream>
 
 #include "servosim/host/diagnostics.hpp"
-#include "servosim/host/host_services.hpp"
-#include "servosim/host/plant.hpp"
-#include "servosim/host/sensor_stack.hpp"
-#include "servosim/host/stop_rules.hpp"
 #include "servosim/loader/plugin_error.hpp"
+#include "simulation_impl.hpp"
 #include "servosim/math/linalg.hpp"
 #include "servosim/math/theta_u.hpp"
 #include "servosim/output/log_columns.hpp"
-#include "servosim/world/world.hpp"
 
 namespace servosim::host {
 
@@ -33,36 +29,11 @@ std::string at(const scene::SourceMark& mark) {
 
 }  // namespace
 
-struct Simulation::Impl {
-  std::shared_ptr<const Model> model;
-  const scene::Scene& scene;
-  RunResult result;
-  double time = 0.0;  // iteration x control period
-  world::World world;
-  FreeFlyingCamera plant;
-  ServiceWorld services;
-  SensorStack sensors;
-  std::unique_ptr<InstanceServices> controller_services;
-  std::optional<loader::PluginInstance> controller;
-  StopRules stop_rules;
-
-  RowMajorD D;
-  Vector6 v = Vector6::Zero();
-  Vector6 v_applied = Vector6::Zero();
-  int64_t iteration = 0;
-
-  explicit Impl(std::shared_ptr<const Model> m);
-  ServiceWorld make_services();
-  void create_controller();
-  void make_log();
-  void stop(const StopRequest& request);
-  bool step();
-};
 
 Simulation::Impl::Impl(std::shared_ptr<const Model> m)
     : model(std::move(m)),
       scene(model->scene()),
-      world(scene),
+      world(model->world()),
       plant(world, world.frame_index(model->controlled_camera().name)),
       services(make_services()),
       sensors(*model, world, services, plant.control_frame(), scene.seed),
@@ -89,7 +60,7 @@ void Simulation::Impl::create_controller() {
       std::make_unique<InstanceServices>(services, plant.control_frame(), model->controlled_camera().name);
   try {
     controller.emplace(rp.plugin, controller_services->table(), "controller", rp.params,
-                       instance_seed(scene.seed, "controller"));
+                       instance_seed(scene.seed, "controller"), model->controlled_camera().name);
   } catch (const loader::PluginError& e) {
     throw SetupError(at(spec.mark) + "controller: " + e.what());
   }
@@ -114,8 +85,8 @@ void Simulation::Impl::make_log() {
       const bool pixels = slot.rows[r].units == SERVOSIM_IMAGE_PIXELS;
       CameraImagePoints* view = nullptr;
       for (auto& v : result.image_points)
-        if (v.camera == slot.spec->camera && v.pixels == pixels) view = &v;
-      if (view == nullptr) view = &result.image_points.emplace_back(CameraImagePoints{slot.spec->camera, pixels, {}});
+        if (v.camera == slot.spec->frame && v.pixels == pixels) view = &v;
+      if (view == nullptr) view = &result.image_points.emplace_back(CameraImagePoints{slot.spec->frame, pixels, {}});
       view->points.emplace_back(slot.names[r], slot.names[y]);
     }
   }

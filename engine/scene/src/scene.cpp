@@ -33,6 +33,7 @@ const T* find_named(const std::vector<T>& items, const std::string& name) {
 const Body* Scene::find_body(const std::string& name) const { return find_named(bodies, name); }
 const Target* Scene::find_target(const std::string& name) const { return find_named(targets, name); }
 const Camera* Scene::find_camera(const std::string& name) const { return find_named(cameras, name); }
+const Frame* Scene::find_frame(const std::string& name) const { return find_named(frames, name); }
 const Sensor* Scene::find_sensor(const std::string& name) const { return find_named(sensors, name); }
 
 }  // namespace servosim::scene

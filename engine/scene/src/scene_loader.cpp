@@ -428,17 +428,45 @@ std::vector<PluginParam> read_params(const YamlNode& node, const std::string& pa
   return params;
 }
 
-Sensor read_sensor(const YamlNode& node, const std::string& path, const std::vector<std::string>& cameras) {
-  const MapView map(node, path, {"name", "plugin", "camera", "role", "desired", "params"});
+// A frame of the scene's `frames:` section: {name, mount: {body, pose}}, its
+// carrier a body, a camera or an earlier frame.
+Frame read_frame(const YamlNode& node, const std::string& path, const std::vector<std::string>& carriers) {
+  const MapView map(node, path, {"name", "mount"});
+  Frame frame;
+  frame.mark = node.mark;
+  frame.name = read_name(map.require("name"), map.path_of("name"));
+  const MapView mount(map.require("mount"), map.path_of("mount"), {"body", "pose"});
+  const YamlNode& body = mount.require("body");
+  frame.mount = read_name(body, mount.path_of("body"));
+  require_known(frame.mount, carriers, body, mount.path_of("body"), "body, camera or earlier frame");
+  if (const YamlNode* pose = mount.find("pose")) frame.bMf = read_pose(*pose, mount.path_of("pose"));
+  return frame;
+}
+
+// `camera` names a camera; `frame` any frame (camera, frame, body): exactly one.
+Sensor read_sensor(const YamlNode& node, const std::string& path, const std::vector<std::string>& cameras,
+                   const std::vector<std::string>& frames) {
+  const MapView map(node, path, {"name", "plugin", "camera", "frame", "role", "desired", "params"});
   Sensor sensor;
   sensor.mark = node.mark;
   sensor.name = read_name(map.require("name"), map.path_of("name"));
   const YamlNode& plugin = map.require("plugin");
   sensor.plugin = read_name(plugin, map.path_of("plugin"));
   sensor.plugin_mark = plugin.mark;
-  const YamlNode& camera = map.require("camera");
-  sensor.camera = read_name(camera, map.path_of("camera"));
-  require_known(sensor.camera, cameras, camera, map.path_of("camera"), "camera");
+  const YamlNode* camera = map.find("camera");
+  const YamlNode* frame = map.find("frame");
+  if (camera != nullptr && frame != nullptr)
+    fail(map.entry("frame")->key_mark, map.path_of("frame"),
+         "expected one of 'camera' (a camera) and 'frame' (any frame), got both");
+  if (camera != nullptr) {
+    sensor.frame = read_name(*camera, map.path_of("camera"));
+    require_known(sensor.frame, cameras, *camera, map.path_of("camera"), "camera");
+  } else if (frame != nullptr) {
+    sensor.frame = read_name(*frame, map.path_of("frame"));
+    require_known(sensor.frame, frames, *frame, map.path_of("frame"), "frame (camera, frame or body)");
+  } else {
+    map.require("camera");  // the usual case: its message names the key
+  }
   if (const YamlNode* role = map.find("role")) {
     const std::string text = role->kind == YamlNode::Kind::Scalar ? role->scalar : "";
     if (text == "primary") sensor.role = Sensor::Role::Primary;
@@ -535,8 +563,8 @@ Output read_output(const YamlNode& node, const std::string& path) {
 
 Scene build_scene(const YamlNode& root, const std::string& file) {
   const MapView map(root, "",
-                    {"include", "name", "seed", "world", "targets", "cameras", "sensors", "controller", "timing",
-                     "stop", "output", "plugin_path"});
+                    {"include", "name", "seed", "world", "targets", "cameras", "frames", "sensors", "controller",
+                     "timing", "stop", "output", "plugin_path"});
   Scene scene;
   std::error_code ec;
   const fs::path absolute = fs::absolute(file, ec).lexically_normal();
@@ -587,13 +615,25 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
     }
   }
 
+  std::vector<std::string> frame_names = body_names;  // what a sensor's `frame` may name
+  frame_names.insert(frame_names.end(), camera_names.begin(), camera_names.end());
+  if (const YamlNode* frames_node = map.find("frames")) {
+    const auto& items = read_list(*frames_node, "frames", "a list of frames");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string path = index_path("frames", i);
+      scene.frames.push_back(read_frame(items[i], path, frame_names));
+      frames.add(scene.frames.back().name, items[i].find("name")->value, child_path(path, "name"));
+      frame_names.push_back(scene.frames.back().name);
+    }
+  }
+
   if (const YamlNode* sensors = map.find("sensors")) {
     NameSet names("sensor");
     const auto& items = read_list(*sensors, "sensors", "a list of sensors");
     if (items.empty()) fail(sensors->mark, "sensors", "expected at least one sensor, got an empty list");
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string path = index_path("sensors", i);
-      scene.sensors.push_back(read_sensor(items[i], path, camera_names));
+      scene.sensors.push_back(read_sensor(items[i], path, camera_names, frame_names));
       names.add(scene.sensors.back().name, items[i].find("name")->value, child_path(path, "name"));
     }
   }

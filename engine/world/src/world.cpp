@@ -1,8 +1,5 @@
 #include "servosim/world/world.hpp"
 
-#include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -85,23 +82,12 @@ std::optional<LocalHit> exact_ray_cast(const scene::Shape& shape, const Vector3&
 
 }  // namespace
 
+// The state of one frame; what does not change is in its WorldModel::FrameSpec.
 struct World::Frame {
-  std::string name;
+  const WorldModel::FrameSpec* spec = nullptr;
   Pose wMf = Pose::Identity();
   Pose wMf_desired = Pose::Identity();
-  bool camera = false;
-  Vector3 linear_velocity = Vector3::Zero();   // scripted, world frame
-  Vector3 angular_velocity = Vector3::Zero();  // scripted, world axes, about the frame origin
-  scene::Shape shape;                          // bodies
-  btCollisionObject* object = nullptr;         // owned by Bullet below, may be null
-  // A mounted camera follows its carrier (a body or an earlier camera):
-  // wMf = wM(carrier) bMf, now and at the desired configuration.
-  int carrier = -1;
-  Pose bMf = Pose::Identity();
-  // A camera whose desired pose is given relative to a body keeps it relative:
-  // wMf_desired = wM(body) oMf_desired, so it follows a moving target.
-  int desired_relative_to = -1;
-  Pose oMf_desired = Pose::Identity();
+  btCollisionObject* object = nullptr;  // owned by Bullet below, may be null
 };
 
 struct World::Bullet {
@@ -118,8 +104,9 @@ struct World::Bullet {
     for (auto& body : bodies) world.removeRigidBody(body.get());
   }
 
-  btCollisionShape* make_shape(const scene::Shape& shape, const std::string& body_name) {
+  btCollisionShape* make_shape(const WorldModel::FrameSpec& f) {
     using Type = scene::Shape::Type;
+    const scene::Shape& shape = f.shape;
     std::unique_ptr<btCollisionShape> s;
     switch (shape.type) {
       case Type::None:
@@ -137,37 +124,18 @@ struct World::Bullet {
         s = std::make_unique<btCylinderShapeZ>(btVector3(shape.radius, shape.radius, 0.5 * shape.height));
         break;
       case Type::Mesh:
-        s = load_mesh(shape, body_name);
+        s = mesh_shape(*f.mesh);
         break;
     }
     shapes.push_back(std::move(s));
     return shapes.back().get();
   }
 
-  std::unique_ptr<btCollisionShape> load_mesh(const scene::Shape& shape, const std::string& body_name) {
-    Assimp::Importer importer;
-    const aiScene* ai = importer.ReadFile(shape.mesh_file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
-    if (ai == nullptr || ai->mNumMeshes == 0) {
-      const std::string why = ai == nullptr ? importer.GetErrorString() : "it holds no mesh";
-      throw std::runtime_error("body '" + body_name + "': cannot load mesh '" + shape.mesh_file + "': " + why);
-    }
+  // The mesh's triangles, read once by the WorldModel; the tree is this world's.
+  std::unique_ptr<btCollisionShape> mesh_shape(const MeshData& data) {
     auto mesh = std::make_unique<btTriangleMesh>();
-    for (unsigned m = 0; m < ai->mNumMeshes; ++m) {
-      const aiMesh* am = ai->mMeshes[m];
-      for (unsigned f = 0; f < am->mNumFaces; ++f) {
-        const aiFace& face = am->mFaces[f];
-        if (face.mNumIndices != 3) continue;
-        btVector3 v[3];
-        for (int k = 0; k < 3; ++k) {
-          const aiVector3D& p = am->mVertices[face.mIndices[k]];
-          v[k] = btVector3(p.x, p.y, p.z) * shape.scale;
-        }
-        mesh->addTriangle(v[0], v[1], v[2]);
-      }
-    }
-    // Bullet cannot build a tree over no triangles (it crashes).
-    if (mesh->getNumTriangles() == 0)
-      throw std::runtime_error("body '" + body_name + "': mesh '" + shape.mesh_file + "' has no triangles");
+    for (std::size_t i = 0; i + 2 < data.vertices.size(); i += 3)
+      mesh->addTriangle(to_bullet(data.vertices[i]), to_bullet(data.vertices[i + 1]), to_bullet(data.vertices[i + 2]));
     auto s = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
     meshes.push_back(std::move(mesh));
     return s;
@@ -189,86 +157,72 @@ struct World::Bullet {
   }
 };
 
-World::World(const scene::Scene& scene) : bullet_(std::make_unique<Bullet>()), physics_step_(scene.timing.physics_step) {
+World::World(const scene::Scene& scene)
+    : owned_model_(std::make_unique<const WorldModel>(scene)), model_(*owned_model_), bullet_(std::make_unique<Bullet>()) {
+  build();
+}
+
+World::World(const WorldModel& model) : model_(model), bullet_(std::make_unique<Bullet>()) { build(); }
+
+void World::build() {
+  using Kind = WorldModel::FrameSpec::Kind;
   bullet_->world.setGravity(btVector3(0, 0, -9.81));
   static btEmptyShape empty_shape;  // stateless, shared by frame-only bodies
-  for (const auto& b : scene.bodies) {
+  for (const auto& spec : model_.frames()) {
     Frame f;
-    f.name = b.name;
-    f.wMf = f.wMf_desired = b.wMb;
-    f.linear_velocity = b.linear_velocity;
-    f.angular_velocity = b.angular_velocity;
-    f.shape = b.shape;
-    btCollisionShape* shape = bullet_->make_shape(b.shape, b.name);
-    f.object = bullet_->add_kinematic(shape ? shape : &empty_shape, b.wMb, shape != nullptr);
-    f.object->setUserIndex(frame_count());  // its frame, for cast_ray
-    frames_.push_back(std::move(f));
-  }
-  for (const auto& c : scene.cameras) {
-    Frame f;
-    f.name = c.name;
-    f.camera = true;
-    f.wMf = c.wMc_initial;
-    f.wMf_desired = c.wMc_desired;
-    if (!c.mount.empty()) {
-      f.carrier = frame_index(c.mount);  // bodies and earlier cameras are in place
-      if (f.carrier < 0) throw std::invalid_argument("camera '" + c.name + "': unknown mount '" + c.mount + "'");
-      f.bMf = c.bMc;
-    } else if (!c.relative_to.empty()) {
-      f.desired_relative_to = frame_index(c.relative_to);
-      if (f.desired_relative_to < 0)
-        throw std::invalid_argument("camera '" + c.name + "': unknown relative_to body '" + c.relative_to + "'");
-      f.oMf_desired = frames_[f.desired_relative_to].wMf.inverse(Eigen::Isometry) * c.wMc_desired;
+    f.spec = &spec;
+    f.wMf = spec.wMf_initial;
+    f.wMf_desired = spec.wMf_desired;
+    if (spec.kind == Kind::Body) {
+      btCollisionShape* shape = bullet_->make_shape(spec);
+      f.object = bullet_->add_kinematic(shape ? shape : &empty_shape, f.wMf, shape != nullptr);
+      f.object->setUserIndex(frame_count());  // its frame, for cast_ray
+    } else if (spec.kind != Kind::World) {
+      f.object = bullet_->add_kinematic(&empty_shape, f.wMf, false);
     }
-    f.object = bullet_->add_kinematic(&empty_shape, c.wMc_initial, false);
-    frames_.push_back(std::move(f));
+    frames_.push_back(f);
   }
-  Frame world_frame;
-  world_frame.name = "world";
-  frames_.push_back(std::move(world_frame));
+  update_dependents();
   bullet_->world.updateAabbs();
 }
 
 World::~World() = default;
 
-int World::frame_index(const std::string& name) const {
-  for (int i = 0; i < frame_count(); ++i)
-    if (frames_[i].name == name) return i;
-  return -1;
-}
+int World::frame_index(const std::string& name) const { return model_.frame_index(name); }
 
-const std::string& World::frame_name(int index) const { return frames_.at(index).name; }
+const std::string& World::frame_name(int index) const { return frames_.at(index).spec->name; }
 int World::frame_count() const { return static_cast<int>(frames_.size()); }
 
 const Pose& World::wMf(int frame) const { return frames_.at(frame).wMf; }
 
-const Pose& World::wMf_desired(int frame) const {
-  const Frame& f = frames_.at(frame);
-  return f.camera ? f.wMf_desired : f.wMf;
-}
+const Pose& World::wMf_desired(int frame) const { return frames_.at(frame).wMf_desired; }
 
 void World::set_camera_pose(int frame, const Pose& wMc) {
   Frame& f = frames_.at(frame);
-  if (!f.camera) throw std::logic_error("set_camera_pose: '" + f.name + "' is not a camera");
-  if (f.carrier >= 0) throw std::logic_error("set_camera_pose: camera '" + f.name + "' is mounted");
+  if (f.spec->kind != WorldModel::FrameSpec::Kind::Camera)
+    throw std::logic_error("set_camera_pose: '" + f.spec->name + "' is not a camera");
+  if (f.spec->carrier >= 0) throw std::logic_error("set_camera_pose: camera '" + f.spec->name + "' is mounted");
   f.wMf = wMc;
   sync_to_bullet(frame);
   update_dependents();
 }
 
-// Frames whose pose follows another's: mounted cameras (carriers come first
-// in frame order, so one pass suffices) and desired poses kept relative to a
-// body.
+// Frames whose pose follows another's: mounted cameras and frames (carriers
+// come first in frame order, so one pass suffices), desired poses kept
+// relative to a body, and bodies, whose desired pose is their pose now.
 void World::update_dependents() {
   for (int i = 0; i < frame_count(); ++i) {
     Frame& f = frames_[i];
-    if (f.carrier >= 0) {
-      const Frame& c = frames_[f.carrier];
-      f.wMf = c.wMf * f.bMf;
-      f.wMf_desired = (c.camera ? c.wMf_desired : c.wMf) * f.bMf;
+    const WorldModel::FrameSpec& spec = *f.spec;
+    if (spec.carrier >= 0) {
+      const Frame& c = frames_[spec.carrier];
+      f.wMf = c.wMf * spec.bMf;
+      f.wMf_desired = c.wMf_desired * spec.bMf;
       sync_to_bullet(i);
-    } else if (f.desired_relative_to >= 0) {
-      f.wMf_desired = frames_[f.desired_relative_to].wMf * f.oMf_desired;
+    } else if (spec.desired_relative_to >= 0) {
+      f.wMf_desired = frames_[spec.desired_relative_to].wMf * spec.oMf_desired;
+    } else if (spec.kind == WorldModel::FrameSpec::Kind::Body) {
+      f.wMf_desired = f.wMf;
     }
   }
 }
@@ -285,22 +239,26 @@ void World::step(double dt) {
   bool moved = false;
   for (int i = 0; i < frame_count(); ++i) {
     Frame& f = frames_[i];
-    if (f.camera || (f.linear_velocity.isZero(0.0) && f.angular_velocity.isZero(0.0))) continue;
+    const WorldModel::FrameSpec& spec = *f.spec;
+    if (spec.kind != WorldModel::FrameSpec::Kind::Body ||
+        (spec.linear_velocity.isZero(0.0) && spec.angular_velocity.isZero(0.0)))
+      continue;
     // docs/notation.md, "Scripted body motion": the origin translates, the axes
     // rotate about it, both velocities in world axes.
-    f.wMf.translation() += dt * f.linear_velocity;
-    f.wMf.linear() = rotation_from_theta_u(dt * f.angular_velocity) * f.wMf.linear();
+    f.wMf.translation() += dt * spec.linear_velocity;
+    f.wMf.linear() = rotation_from_theta_u(dt * spec.angular_velocity) * f.wMf.linear();
     sync_to_bullet(i);
     moved = true;
   }
   // Every body is kinematic for now (scripted or static), so Bullet only needs
   // its bounding volumes refreshed for ray casts; dynamic bodies (the
-  // manipulator) will step here with stepSimulation at physics_step_.
+  // manipulator) will step here with stepSimulation at the physics step.
   if (moved) {
     update_dependents();
     bullet_->world.updateAabbs();
   }
-  time_ += dt;
+  ++steps_;
+  time_ = static_cast<double>(steps_) * dt;
 }
 
 std::optional<RayHit> World::cast_ray(const Vector3& origin, const Vector3& direction, double max_distance) const {
@@ -311,9 +269,9 @@ std::optional<RayHit> World::cast_ray(const Vector3& origin, const Vector3& dire
     bool needsCollision(btBroadphaseProxy* proxy) const override {
       if (!ClosestRayResultCallback::needsCollision(proxy)) return false;
       const int i = static_cast<const btCollisionObject*>(proxy->m_clientObject)->getUserIndex();
-      if (i < 0 || !exact_ray_shape((*frames)[i].shape)) return true;
+      if (i < 0 || !exact_ray_shape((*frames)[i].spec->shape)) return true;
       const Frame& f = (*frames)[i];
-      const auto h = exact_ray_cast(f.shape, f.wMf.inverse() * o, f.wMf.linear().transpose() * d);
+      const auto h = exact_ray_cast(f.spec->shape, f.wMf.inverse() * o, f.wMf.linear().transpose() * d);
       if (h && h->t <= max_distance && (!exact || h->t < exact->distance))
         exact = RayHit{h->t, f.wMf.linear() * h->normal};
       return false;

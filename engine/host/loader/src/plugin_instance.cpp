@@ -18,7 +18,7 @@ bool is_valid_feature_name(const std::string& name) {
 }
 
 PluginInstance::PluginInstance(const Plugin& plugin, const servosim_host* host, std::string instance_name,
-                               const ParamSet& params, uint64_t seed)
+                               const ParamSet& params, uint64_t seed, const std::string& frame)
     : code_(plugin.code), name_(std::move(instance_name)), plugin_name_(plugin.name), file_(plugin.file) {
   if (!code_) throw std::logic_error("PluginInstance: plugin '" + plugin.name + "' has no code");
   const std::vector<servosim_param> abi = params.abi();
@@ -29,6 +29,7 @@ PluginInstance::PluginInstance(const Plugin& plugin, const servosim_host* host, 
   info.params = abi.empty() ? nullptr : abi.data();
   info.param_count = static_cast<int32_t>(abi.size());
   info.seed = seed;
+  info.frame = frame.c_str();
   char error[1024] = {0};
   void* self = nullptr;
   const servosim_status status = code_->descriptor.create(&info, &self, error, sizeof(error));

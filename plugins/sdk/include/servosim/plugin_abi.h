@@ -250,6 +250,8 @@ typedef struct servosim_create_info {
   const servosim_param* params; /* every declared parameter (defaults filled in), checked */
   int32_t param_count;
   uint64_t seed;                /* this instance's seed, derived from the scene's: seed all randomness with it */
+  const char* frame;            /* the instance's own frame, which a NULL frame or camera names in the services
+                                   (a sensor's frame; the controlled camera for the controller) */
 } servosim_create_info;
 
 /* --- sensors ------------------------------------------------------------- */

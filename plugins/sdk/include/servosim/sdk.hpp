@@ -161,10 +161,12 @@ class Context {
   // NULL (no services). params are walked by their struct_size.
   Context(const servosim_host* host, std::string plugin_name, std::string instance_name,
           const servosim_param_spec* specs, int32_t spec_count, const servosim_param* params, int32_t param_count,
-          uint64_t seed = 0);
+          uint64_t seed = 0, std::string frame_name = {});
 
   const std::string& plugin_name() const { return plugin_name_; }
   const std::string& instance_name() const { return instance_name_; }
+  // The instance's own frame (servosim_create_info::frame), for messages.
+  const std::string& frame_name() const { return frame_name_; }
   // This instance's seed (servosim_create_info::seed): seed every random
   // generator with it, so that the scene's seed decides every draw.
   uint64_t seed() const { return seed_; }
@@ -217,6 +219,7 @@ class Context {
   const servosim_host* host_;
   std::string plugin_name_;
   std::string instance_name_;
+  std::string frame_name_;
   uint64_t seed_;
   std::map<std::string, Entry> params_;
 };
@@ -408,8 +411,12 @@ class Controller {
 
 inline Context::Context(const servosim_host* host, std::string plugin_name, std::string instance_name,
                         const servosim_param_spec* specs, int32_t spec_count, const servosim_param* params,
-                        int32_t param_count, uint64_t seed)
-    : host_(host), plugin_name_(std::move(plugin_name)), instance_name_(std::move(instance_name)), seed_(seed) {
+                        int32_t param_count, uint64_t seed, std::string frame_name)
+    : host_(host),
+      plugin_name_(std::move(plugin_name)),
+      instance_name_(std::move(instance_name)),
+      frame_name_(std::move(frame_name)),
+      seed_(seed) {
   const std::string who = "plugin '" + plugin_name_ + "'";
   if (spec_count < 0 || (spec_count > 0 && !specs)) throw Error(SERVOSIM_ERROR, who + ": invalid parameter specs");
   if (param_count < 0 || (param_count > 0 && !params))
@@ -709,9 +716,11 @@ servosim_status create(const servosim_create_info* info, void** out_self, char* 
       throw Error(SERVOSIM_ERROR, "create: no or too short servosim_create_info");
     check_host(info->host, Info::name);
     const uint64_t seed = SERVOSIM_HAS_FIELD(info, servosim_create_info, seed) ? info->seed : 0;
+    const char* frame = SERVOSIM_HAS_FIELD(info, servosim_create_info, frame) ? info->frame : nullptr;
     auto made = std::make_unique<Instance<Info>>(Context(info->host, Info::name,
                                                          info->instance_name ? info->instance_name : "", Info::specs,
-                                                         Info::spec_count, info->params, info->param_count, seed));
+                                                         Info::spec_count, info->params, info->param_count, seed,
+                                                         frame ? frame : ""));
     made->object = std::make_unique<typename Info::Type>(static_cast<const Context&>(made->context));
     *out_self = made.release();
   });

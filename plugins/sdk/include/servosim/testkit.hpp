@@ -264,6 +264,7 @@ inline CreateResult create(const servosim_plugin& plugin, const FakeHost& host, 
   info.params = raw.empty() ? nullptr : raw.data();
   info.param_count = static_cast<int32_t>(raw.size());
   info.seed = seed;
+  info.frame = host.own_frame.c_str();
   char error[1024] = "";
   CreateResult r;
   r.status = plugin.create(&info, self, error, sizeof error);

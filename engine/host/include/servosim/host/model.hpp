@@ -16,6 +16,10 @@
 #include "servosim/loader/plugin_registry.hpp"
 #include "servosim/scene/scene.hpp"
 
+namespace servosim::world {
+class WorldModel;
+}
+
 namespace servosim::host {
 
 // Thrown for errors a user causes while a run is set up (bad plugin, bad
@@ -36,13 +40,16 @@ struct ResolvedPlugin {
 class Model {
  public:
   // Resolves every plugin the scene names in `registry` and validates its
-  // parameters; checks what a run needs of the scene (a camera to control, a
-  // primary sensor, sensor frames that exist and move with the controlled
-  // camera). Throws SetupError listing the entry (file:line:col, "sensors[0]
-  // (points)") and the reason. The registry may be destroyed afterwards.
+  // parameters; reads the meshes; checks what a run needs of the scene (a
+  // camera to control, a primary sensor, sensor frames that exist and move
+  // with the controlled camera). Throws SetupError listing the entry
+  // (file:line:col, "sensors[0] (points)") and the reason. The registry may
+  // be destroyed afterwards.
   Model(scene::Scene scene, const loader::PluginRegistry& registry);
 
   const scene::Scene& scene() const { return scene_; }
+  // The world's fixed content, meshes read once (world/world_model.hpp).
+  const world::WorldModel& world() const { return *world_; }
   // One per scene sensor, in scene order.
   const std::vector<ResolvedPlugin>& sensor_plugins() const { return sensors_; }
   const ResolvedPlugin& controller_plugin() const { return controller_; }
@@ -51,11 +58,10 @@ class Model {
   const scene::Camera& controlled_camera() const { return scene_.cameras.front(); }
   // "sensors[2] (points)": how messages name sensor i.
   std::string sensor_label(std::size_t i) const;
-  // Number of stacked primary and secondary feature rows is known only once
-  // the plugins are instantiated (dimension()); see Simulation.
 
  private:
   scene::Scene scene_;
+  std::shared_ptr<const world::WorldModel> world_;
   std::vector<ResolvedPlugin> sensors_;
   ResolvedPlugin controller_;
 };

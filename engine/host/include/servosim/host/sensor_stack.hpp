@@ -70,6 +70,12 @@ class SensorStack {
   // sensor, the buffer, the feature and the column).
   std::optional<StopRequest> measure(int64_t iteration, double time);
 
+  // One sensor alone, into its slot's s, L_hat, L_true (when want_true),
+  // valid and has_L_true, in its own frame, nothing stacked: for tools that
+  // look at one sensor (servosim check --jacobian). Returns the plugin's status.
+  servosim_status measure_slot(std::size_t i, int32_t at, int32_t purpose, int64_t iteration, double time,
+                               bool want_true);
+
   int k() const { return k_; }
   int k2() const { return k2_; }
   const std::vector<SensorSlot>& slots() const { return slots_; }

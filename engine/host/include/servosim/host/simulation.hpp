@@ -16,6 +16,9 @@
 
 namespace servosim::host {
 
+struct JacobianOptions;
+struct JacobianReport;
+
 class Simulation {
  public:
   // Creates the run's state from the model: the world, the plugin instances
@@ -41,9 +44,12 @@ class Simulation {
   const scene::Scene& scene() const;
   const Model& model() const;
 
-  struct Impl;  // defined in simulation.cpp
+  struct Impl;  // defined in src/simulation_impl.hpp (not installed)
 
  private:
+  // Works on the run's state (the plant, the sensor slots): jacobian_check.hpp.
+  friend JacobianReport check_jacobians(Simulation& sim, const JacobianOptions& options);
+
   std::unique_ptr<Impl> impl_;
 };
 

@@ -36,8 +36,12 @@ struct Body {
   std::string name;
   Pose wMb = Pose::Identity();
   Shape shape;
-  Vector3 linear_velocity = Vector3::Zero();   // scripted motion, world frame
-  Vector3 angular_velocity = Vector3::Zero();  // scripted motion, world frame
+  // Scripted motion, constant: the body's velocity relative to the world, in
+  // world axes, turning about the body's own origin (docs/notation.md,
+  // "Scripted body motion"): w_t_b(t) = w_t_b(0) + linear_velocity t,
+  // wRb(t) = exp([angular_velocity]x t) wRb(0).
+  Vector3 linear_velocity = Vector3::Zero();   // m/s, of the body's origin, world axes
+  Vector3 angular_velocity = Vector3::Zero();  // rad/s, world axes, about the body's origin
   SourceMark mark;
 };
 
@@ -74,6 +78,16 @@ struct Camera {
   SourceMark mark;
 };
 
+// A named frame without shape or intrinsics, carried by a body, a camera or an
+// earlier frame at a fixed pose: where a sensor that is not a camera sits (a
+// rangefinder on the controlled camera, a tool point).
+struct Frame {
+  std::string name;
+  std::string mount;  // the carrier
+  Pose bMf = Pose::Identity();
+  SourceMark mark;
+};
+
 // A plugin parameter as written in the scene: scalars as text, sequences of
 // scalars in flow style "[a, b]".
 struct PluginParam {
@@ -95,7 +109,7 @@ struct Sensor {
   enum class Desired { Computed, Learned };
   std::string name;
   std::string plugin;
-  std::string camera;  // the sensor frame
+  std::string frame;  // the sensor's frame: a camera (key `camera`), or any frame, camera or body (key `frame`)
   Role role = Role::Primary;
   Desired desired = Desired::Computed;
   std::vector<PluginParam> params;
@@ -150,6 +164,7 @@ struct Scene {
   std::vector<Body> bodies;
   std::vector<Target> targets;
   std::vector<Camera> cameras;
+  std::vector<Frame> frames;
   std::vector<Sensor> sensors;
   Controller controller;
   Timing timing;
@@ -160,6 +175,7 @@ struct Scene {
   const Body* find_body(const std::string& name) const;
   const Target* find_target(const std::string& name) const;
   const Camera* find_camera(const std::string& name) const;
+  const Frame* find_frame(const std::string& name) const;
   const Sensor* find_sensor(const std::string& name) const;
 };
 

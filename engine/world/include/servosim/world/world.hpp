@@ -1,6 +1,8 @@
-// The simulated world: a Bullet world holding the scene's bodies and the
-// free-flying cameras (kinematic bodies), with scripted body motion and ray
-// casts. One World per run: it owns all the mutable physical state.
+// The simulated world: a Bullet world holding the scene's bodies, the
+// free-flying cameras (kinematic bodies) and the frames they carry, with
+// scripted body motion and ray casts. One World per run: it owns all the
+// mutable physical state, over a WorldModel (world_model.hpp) that many runs
+// share.
 #pragma once
 
 #include <memory>
@@ -10,6 +12,7 @@
 
 #include "servosim/math/types.hpp"
 #include "servosim/scene/scene.hpp"
+#include "servosim/world/world_model.hpp"
 
 namespace servosim::world {
 
@@ -20,13 +23,17 @@ struct RayHit {
 
 class World {
  public:
+  // A run over `model`, which must outlive the World.
+  explicit World(const WorldModel& model);
+  // A run over a WorldModel of its own (reads the scene's meshes).
   explicit World(const scene::Scene& scene);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  // Index of a frame (a body or a camera) by name; -1 when unknown. Frame
-  // indices are stable for the life of the world: look them up once.
+  // Index of a frame (a body, a camera, a scene frame, "world") by name; -1
+  // when unknown. Frame indices are stable for the life of the world (they are
+  // the WorldModel's): look them up once.
   int frame_index(const std::string& name) const;
   const std::string& frame_name(int index) const;
   int frame_count() const;
@@ -34,12 +41,13 @@ class World {
   // Pose of a frame in the world now, or with the cameras at their desired
   // poses (all other frames as they are now). A camera's desired pose given
   // relative to a body (relative_to) stays relative to it when the body moves;
-  // a mounted camera follows its carrier in both.
+  // a mounted camera or frame follows its carrier in both.
   const Pose& wMf(int frame) const;
   const Pose& wMf_desired(int frame) const;
 
-  // Moves a free camera (a kinematic body) to a new world pose; the cameras it
-  // carries follow. Throws std::logic_error for a body or a mounted camera.
+  // Moves a free camera (a kinematic body) to a new world pose; the cameras and
+  // frames it carries follow. Throws std::logic_error for a body or a mounted
+  // camera.
   void set_camera_pose(int frame, const Pose& wMc);
 
   // Advances the world by dt: scripted bodies move by the exact integral of
@@ -47,6 +55,7 @@ class World {
   // (docs/notation.md, "Scripted body motion"): w_t_b += linear dt,
   // wRb <- exp([angular]x dt) wRb.
   void step(double dt);
+  // steps x dt, the steps taken so far (not a sum of dt: no rounding drift).
   double time() const { return time_; }
 
   // First hit of a ray, world frame; nothing within max_distance -> nullopt.
@@ -55,12 +64,15 @@ class World {
  private:
   struct Frame;
   struct Bullet;
+  void build();
   void sync_to_bullet(int frame);
   void update_dependents();
 
+  std::unique_ptr<const WorldModel> owned_model_;  // World(scene) only
+  const WorldModel& model_;
   std::vector<Frame> frames_;
   std::unique_ptr<Bullet> bullet_;
-  double physics_step_ = 0.001;
+  long steps_ = 0;
   double time_ = 0.0;
 };
 

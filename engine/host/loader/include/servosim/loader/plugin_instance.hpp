@@ -24,11 +24,11 @@ struct FeatureRow {
 
 class PluginInstance {
  public:
-  // Calls the plugin's create() with `params` (every declared parameter) and
-  // `seed`. `host` must outlive the instance. Throws PluginError
-  // "plugin 'x' (file): cannot create instance 'y' (STATUS): <message>".
+  // Calls the plugin's create() with `params` (every declared parameter),
+  // `seed` and the instance's own `frame`. `host` must outlive the instance.
+  // Throws PluginError "plugin 'x' (file): cannot create instance 'y' (STATUS): <message>".
   PluginInstance(const Plugin& plugin, const servosim_host* host, std::string instance_name, const ParamSet& params,
-                 uint64_t seed = 0);
+                 uint64_t seed = 0, const std::string& frame = {});
   ~PluginInstance();
   PluginInstance(PluginInstance&& other) noexcept;
   PluginInstance& operator=(PluginInstance&& other) noexcept;

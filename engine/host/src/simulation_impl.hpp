@@ -1,0 +1,45 @@
+// The per-run state of a Simulation (simulation.hpp), for the host's own
+// files that work on it (simulation.cpp, jacobian_check.cpp). Not installed.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "servosim/host/host_services.hpp"
+#include "servosim/host/plant.hpp"
+#include "servosim/host/sensor_stack.hpp"
+#include "servosim/host/simulation.hpp"
+#include "servosim/host/stop_rules.hpp"
+#include "servosim/host/diagnostics.hpp"
+#include "servosim/world/world.hpp"
+
+namespace servosim::host {
+
+struct Simulation::Impl {
+  std::shared_ptr<const Model> model;
+  const scene::Scene& scene;
+  RunResult result;
+  double time = 0.0;  // iteration x control period
+  world::World world;
+  FreeFlyingCamera plant;
+  ServiceWorld services;
+  SensorStack sensors;
+  std::unique_ptr<InstanceServices> controller_services;
+  std::optional<loader::PluginInstance> controller;
+  StopRules stop_rules;
+
+  RowMajorD D;
+  Vector6 v = Vector6::Zero();
+  Vector6 v_applied = Vector6::Zero();
+  int64_t iteration = 0;
+
+  explicit Impl(std::shared_ptr<const Model> m);
+  ServiceWorld make_services();
+  void create_controller();
+  void make_log();
+  void stop(const StopRequest& request);
+  bool step();
+};
+
+}  // namespace servosim::host

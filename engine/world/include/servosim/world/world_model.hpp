@@ -1,0 +1,54 @@
+// The fixed content of a world, built once from a scene and shared by every
+// run of it (the model half of docs/design.md's model/data split): the frames
+// in their update order, each body's shape with its mesh file already read.
+// A World (world.hpp) is one run's state over it.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "servosim/math/types.hpp"
+#include "servosim/scene/scene.hpp"
+
+namespace servosim::world {
+
+// The triangles of a mesh file, read once (assimp), scaled, in the body frame.
+struct MeshData {
+  std::string file;
+  std::vector<Vector3> vertices;  // 3 per triangle
+};
+
+class WorldModel {
+ public:
+  // Frames, in this order: the bodies, the cameras, the scene's frames, and
+  // "world". Throws std::runtime_error naming the body and the file when a
+  // mesh cannot be read or holds no triangle, std::invalid_argument for a
+  // mount or relative_to that names no earlier frame.
+  explicit WorldModel(const scene::Scene& scene);
+
+  struct FrameSpec {
+    std::string name;
+    enum class Kind { Body, Camera, Frame, World } kind = Kind::Body;
+    Pose wMf_initial = Pose::Identity();
+    Pose wMf_desired = Pose::Identity();  // cameras: their desired pose
+    Vector3 linear_velocity = Vector3::Zero();   // bodies: scripted, world axes
+    Vector3 angular_velocity = Vector3::Zero();  // bodies: world axes, about the body origin
+    scene::Shape shape;                          // bodies
+    std::shared_ptr<const MeshData> mesh;        // bodies with a mesh shape
+    int carrier = -1;                            // mounted: the carrier's index (always earlier)
+    Pose bMf = Pose::Identity();
+    int desired_relative_to = -1;                // a camera's desired pose kept relative to this body
+    Pose oMf_desired = Pose::Identity();
+  };
+
+  const std::vector<FrameSpec>& frames() const { return frames_; }
+  int frame_index(const std::string& name) const;
+  double physics_step() const { return physics_step_; }
+
+ private:
+  std::vector<FrameSpec> frames_;
+  double physics_step_ = 0.001;
+};
+
+}  // namespace servosim::world
