@@ -59,6 +59,7 @@ servosim_plugin_test(plugin_registry_test servosim_loader)
 servosim_plugin_test(param_validation_test servosim_loader)
 servosim_plugin_test(plugin_instance_test servosim_loader)
 servosim_plugin_test(plugin_list_test servosim_loader)
+add_dependencies(plugins_plugin_list_test regulator hybrid)
 # Through the host's registry and resolver: scene file -> search path -> errors with marks.
 servosim_plugin_test(scene_plugins_test servosim_loader servosim_host servosim_scene)
 

@@ -1,10 +1,15 @@
 # The installed package works for an out-of-tree plugin:
 #   1. cmake --install BUILD_DIR --prefix WORK_DIR/prefix --component sdk
-#   2. configure + build EXAMPLE_DIR against that prefix (find_package(servosim))
-#   3. the built plugin exports only its entry point and loads through the
+#   2. configure + build EXAMPLE_DIR against that prefix (find_package(servosim)),
+#      with the example's own GoogleTest (-DEXAMPLE_CENTROID_TESTS=ON: GTest
+#      and the installed servosim::testkit; in a sanitized build the kit's
+#      flags come with servosim::math, so the test is instrumented too)
+#   3. runs that test (ctest in the example's build): the kit loads the built
+#      plugin, checks s, L_true and L_hat against finite differences
+#   4. the built plugin exports only its entry point and loads through the
 #      registry (CHECK: servosim_plugin_check), and installs into
 #      <prefix>/lib/servosim/plugins
-#   4. when SERVOSIM_EXE and SCENE are given: runs
+#   5. when SERVOSIM_EXE and SCENE are given: runs
 #        SERVOSIM_PLUGIN_PATH=<example build>/plugins \
 #        servosim run SCENE --out WORK_DIR/run [--plugin-path PLUGIN_DIR] --quiet --no-plots
 #      (PLUGIN_DIR: the build tree's own plugins, e.g. the controller) and
@@ -48,7 +53,7 @@ foreach(f include/servosim/plugin_abi.h include/servosim/sdk.hpp include/servosi
 endforeach()
 
 set(configure_args -S ${EXAMPLE_DIR} -B ${example_build} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=${BUILD_TYPE}
-    -DCMAKE_INSTALL_PREFIX=${prefix})
+    -DCMAKE_INSTALL_PREFIX=${prefix} -DEXAMPLE_CENTROID_TESTS=ON)
 if(GENERATOR)
   list(APPEND configure_args -G ${GENERATOR})
 endif()
@@ -62,6 +67,12 @@ set(plugin ${example_build}/plugins/example_centroid.so)
 if(NOT EXISTS ${plugin})
   message(FATAL_ERROR "out_of_tree_test: ${plugin} was not built")
 endif()
+# The plugin author's own test, with the installed test kit; no test
+# registered is a failure. The environment (a sanitized build's ASAN_OPTIONS,
+# ...) is this test's, passed on.
+run("the example's own test (ctest)" ${CMAKE_CTEST_COMMAND} --test-dir ${example_build} -C ${BUILD_TYPE}
+    --output-on-failure --no-tests=error)
+message(STATUS "${last_output}")
 run("exports" ${CMAKE_COMMAND} -DLIBRARY=${plugin} -P ${CMAKE_CURRENT_LIST_DIR}/exports_test.cmake)
 
 # The registry loads it with no refusal; a fake host with a square target

@@ -29,6 +29,19 @@ TEST(PluginList, OnePluginWithItsParameters) {
   EXPECT_EQ(text, expected);
 }
 
+// Choices, bounds and list lengths are listed with what the host checks.
+TEST(PluginList, ChoicesBoundsAndLengthsAreListed) {
+  const PluginRegistry registry({SERVOSIM_TEST_BUILD_PLUGIN_DIR});
+  const std::string regulator = format_plugin(registry.get("regulator"));
+  EXPECT_NE(regulator.find("combination  choice  = \"mean\""), std::string::npos) << regulator;
+  EXPECT_NE(regulator.find("[one of: current, desired, mean, identity, transpose]"), std::string::npos) << regulator;
+  EXPECT_NE(regulator.find("damping      number  = \"0.01\""), std::string::npos) << regulator;
+  EXPECT_NE(regulator.find("[> 0 and <= 1]"), std::string::npos) << regulator;
+  const std::string hybrid = format_plugin(registry.get("hybrid"));
+  EXPECT_NE(hybrid.find("[6 items]"), std::string::npos) << hybrid;
+  EXPECT_NE(hybrid.find("[>= 0]"), std::string::npos) << hybrid;
+}
+
 TEST(PluginList, AllPluginsSearchPathAndRefusals) {
   const std::string missing = fixture_dir("nowhere");
   const PluginRegistry registry({fixture_dir("good_controller"), fixture_dir("good_sensor"), missing,

@@ -1,6 +1,53 @@
 #include "servosim/math/linalg.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
 namespace servosim {
+
+namespace detail {
+
+namespace {
+
+Eigen::JacobiSVD<MatrixX> svd_of(const MatrixX& A, bool with_vectors) {
+  return Eigen::JacobiSVD<MatrixX>(A, with_vectors ? (Eigen::ComputeThinU | Eigen::ComputeThinV) : 0u);
+}
+
+// V diag(gain(sigma_i, sigma_max)) U^T.
+template <typename Gain>
+MatrixX svd_inverse(const MatrixX& A, Gain gain) {
+  const auto svd = svd_of(A, true);
+  const auto& sigma = svd.singularValues();
+  MatrixX out = MatrixX::Zero(A.cols(), A.rows());
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) {
+    const double g = gain(sigma(i), sigma(0));
+    if (g != 0.0) out.noalias() += (g * svd.matrixV().col(i)) * svd.matrixU().col(i).transpose();
+  }
+  return out;
+}
+
+}  // namespace
+
+Eigen::VectorXd svd_singular_values(const MatrixX& A) { return svd_of(A, false).singularValues(); }
+
+MatrixX svd_pseudo_inverse(const MatrixX& A, double rel_tol) {
+  return svd_inverse(A, [rel_tol](double s, double s_max) {
+    return (s_max > 0.0 && s > rel_tol * s_max) ? 1.0 / s : 0.0;
+  });
+}
+
+MatrixX svd_damped_pseudo_inverse(const MatrixX& A, double mu) {
+  return svd_inverse(A, [mu](double s, double) {
+    const double d = s * s + mu * mu;
+    return d > 0.0 ? s / d : 0.0;
+  });
+}
+
+Vector6 symmetric_eigenvalues(const Matrix6& S) {
+  return Eigen::SelfAdjointEigenSolver<Matrix6>(S, Eigen::EigenvaluesOnly).eigenvalues();
+}
+
+}  // namespace detail
 
 MatrixX kernel_basis(const MatrixX& A, double rel_tol) {
   const Eigen::Index n = A.cols();

@@ -1,12 +1,16 @@
 // Pseudo-inverses, rank, kernel and conditioning through the SVD.
 //
-// All functions take fixed-size or dynamic Eigen matrices; with fixed sizes
-// (e.g. the 8x6 interaction matrix of 4 points) nothing is allocated.
+// All functions take fixed-size or dynamic Eigen matrices. The fast paths of
+// the control loop, pseudo_inverse_tall()'s QR and rank_and_condition()'s
+// normal-matrix eigenvalues, allocate nothing with fixed sizes (e.g. the 8x6
+// interaction matrix of 4 points). The SVD (pseudo_inverse, rank, the rare
+// fallbacks) runs on a dynamic copy, compiled once in linalg.cpp: Eigen's SVD
+// instantiated for every matrix type made the control-law code take minutes
+// and gigabytes to compile.
 // A singular value sigma_i counts as non-zero when sigma_i > rel_tol * sigma_max.
 #pragma once
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
+#include <Eigen/Core>
 
 #include <algorithm>
 #include <cmath>
@@ -31,28 +35,14 @@ template <typename Derived>
 using TransposedPlainOf = Eigen::Matrix<double, Derived::ColsAtCompileTime, Derived::RowsAtCompileTime, 0,
                                         Derived::MaxColsAtCompileTime, Derived::MaxRowsAtCompileTime>;
 
-template <typename Derived>
-Eigen::JacobiSVD<PlainOf<Derived>> svd_of(const Eigen::MatrixBase<Derived>& A, bool with_vectors) {
-  // Thin factors exist only for a dynamic number of columns (Eigen's rule).
-  constexpr bool dynamic = Derived::ColsAtCompileTime == Eigen::Dynamic;
-  const unsigned vectors = dynamic ? (Eigen::ComputeThinU | Eigen::ComputeThinV)
-                                   : (Eigen::ComputeFullU | Eigen::ComputeFullV);
-  return Eigen::JacobiSVD<PlainOf<Derived>>(A, with_vectors ? vectors : 0u);
-}
-
-// Shared body of the plain and damped pseudo-inverses: V diag(f(sigma)) U^T.
-template <typename Derived, typename Gain>
-TransposedPlainOf<Derived> svd_inverse(const Eigen::MatrixBase<Derived>& A, Gain gain) {
-  const auto svd = svd_of(A, true);
-  const auto& sigma = svd.singularValues();
-  TransposedPlainOf<Derived> out(A.cols(), A.rows());
-  out.setZero();
-  for (Eigen::Index i = 0; i < sigma.size(); ++i) {
-    const double g = gain(sigma(i), sigma(0));
-    if (g != 0.0) out.noalias() += (g * svd.matrixV().col(i)) * svd.matrixU().col(i).transpose();
-  }
-  return out;
-}
+// linalg.cpp: the SVD-based functions, on dynamic matrices.
+Eigen::VectorXd svd_singular_values(const MatrixX& A);
+// V diag(1/sigma or 0 below rel_tol sigma_max) U^T.
+MatrixX svd_pseudo_inverse(const MatrixX& A, double rel_tol);
+// V diag(sigma / (sigma^2 + mu^2)) U^T.
+MatrixX svd_damped_pseudo_inverse(const MatrixX& A, double mu);
+// The eigenvalues of a symmetric 6 x 6 matrix, ascending.
+Vector6 symmetric_eigenvalues(const Matrix6& S);
 
 }  // namespace detail
 
@@ -61,36 +51,30 @@ TransposedPlainOf<Derived> svd_inverse(const Eigen::MatrixBase<Derived>& A, Gain
 template <typename Derived>
 detail::TransposedPlainOf<Derived> pseudo_inverse(const Eigen::MatrixBase<Derived>& A,
                                                   double rel_tol = kDefaultRankTolerance) {
-  return detail::svd_inverse(A, [rel_tol](double s, double s_max) {
-    return (s_max > 0.0 && s > rel_tol * s_max) ? 1.0 / s : 0.0;
-  });
+  return detail::svd_pseudo_inverse(MatrixX(A), rel_tol);
 }
 
 // Damped least squares inverse A^T (A A^T + mu^2 I)^-1 = V diag(s / (s^2 + mu^2)) U^T:
 // bounded gain near singularities, equal to A+ as mu -> 0 on full-rank A.
 template <typename Derived>
 detail::TransposedPlainOf<Derived> damped_pseudo_inverse(const Eigen::MatrixBase<Derived>& A, double mu) {
-  return detail::svd_inverse(A, [mu](double s, double) {
-    const double d = s * s + mu * mu;
-    return d > 0.0 ? s / d : 0.0;
-  });
-}
-
-// Number of singular values above rel_tol * sigma_max.
-template <typename Derived>
-int rank(const Eigen::MatrixBase<Derived>& A, double rel_tol = kDefaultRankTolerance) {
-  const auto svd = detail::svd_of(A, false);
-  const auto& sigma = svd.singularValues();
-  if (sigma.size() == 0 || sigma(0) <= 0.0) return 0;
-  int r = 0;
-  for (Eigen::Index i = 0; i < sigma.size(); ++i) r += sigma(i) > rel_tol * sigma(0) ? 1 : 0;
-  return r;
+  return detail::svd_damped_pseudo_inverse(MatrixX(A), mu);
 }
 
 // The min(rows, cols) singular values of A, largest first.
 template <typename Derived>
 Eigen::VectorXd singular_values(const Eigen::MatrixBase<Derived>& A) {
-  return detail::svd_of(A, false).singularValues();
+  return detail::svd_singular_values(MatrixX(A));
+}
+
+// Number of singular values above rel_tol * sigma_max.
+template <typename Derived>
+int rank(const Eigen::MatrixBase<Derived>& A, double rel_tol = kDefaultRankTolerance) {
+  const Eigen::VectorXd sigma = singular_values(A);
+  if (sigma.size() == 0 || sigma(0) <= 0.0) return 0;
+  int r = 0;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) r += sigma(i) > rel_tol * sigma(0) ? 1 : 0;
+  return r;
 }
 
 // Rank (by rel_tol) and 2-norm condition number of A together, for the
@@ -114,8 +98,7 @@ RankAndCondition rank_and_condition(const Eigen::MatrixBase<Derived>& A, double 
   if (n == 0) return out;
   if (cols == 6) {
     const Matrix6 AtA = A.transpose() * A;
-    const Eigen::SelfAdjointEigenSolver<Matrix6> eig(AtA, Eigen::EigenvaluesOnly);
-    const auto& lambda = eig.eigenvalues();  // ascending; the n largest are the sigma^2
+    const Vector6 lambda = detail::symmetric_eigenvalues(AtA);  // ascending; the n largest are the sigma^2
     const double lmin = lambda(6 - n), lmax = lambda(5);
     // Trusted when lambda_min is far above the eigensolver's absolute error
     // (~eps lambda_max); then sigma_min > 1e-5 sigma_max > rel_tol sigma_max
@@ -128,7 +111,7 @@ RankAndCondition rank_and_condition(const Eigen::MatrixBase<Derived>& A, double 
       return out;
     }
   }
-  const auto sigma = detail::svd_of(A, false).singularValues();
+  const Eigen::VectorXd sigma = singular_values(A);
   out.sigma_max = sigma(0);
   if (!(sigma(0) > 0.0)) return out;
   for (Eigen::Index i = 0; i < sigma.size(); ++i) out.rank += sigma(i) > rel_tol * sigma(0) ? 1 : 0;
@@ -164,8 +147,7 @@ RankAndCondition task_rank_and_condition(const Eigen::MatrixBase<Derived>& A,
 // the smallest is zero.
 template <typename Derived>
 double condition_number(const Eigen::MatrixBase<Derived>& A) {
-  const auto svd = detail::svd_of(A, false);
-  const auto& sigma = svd.singularValues();
+  const Eigen::VectorXd sigma = singular_values(A);
   if (sigma.size() == 0) return std::numeric_limits<double>::infinity();
   const double s_min = sigma(sigma.size() - 1);
   return s_min > 0.0 ? sigma(0) / s_min : std::numeric_limits<double>::infinity();
