@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 
-add_executable(servosim main.cpp run_outputs.cpp)
+add_executable(servosim main.cpp output_dir.cpp run_outputs.cpp)
 target_link_libraries(servosim PRIVATE servosim_host servosim_output CLI11::CLI11)
 servosim_defaults(servosim)
 # Built plugins land in ${CMAKE_BINARY_DIR}/plugins; the loader searches there

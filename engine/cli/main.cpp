@@ -1,15 +1,20 @@
 // servosim: the command line. `servosim --help` lists the commands.
 //
-// Exit codes: 0 the task converged (or the command succeeded), 1 the task did
-// not converge, 2 bad input (scene, plugin, parameters, arguments); check
-// --jacobian: 1 an interaction matrix is wrong, 3 it could not check them all.
+// Exit codes (README "Exit codes"): 0 the task converged (or the command
+// succeeded), 1 the task did not converge, 2 bad input (scene, plugin,
+// parameters, arguments, output directory), 4 run: an output could not be
+// written (disk full, I/O error), 130 / 143 run: interrupted by SIGINT /
+// SIGTERM, the outputs written; check --jacobian: 1 an interaction matrix is
+// wrong, 3 it could not check them all.
 #include <CLI/CLI.hpp>
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
+#include "output_dir.hpp"
 #include "run_outputs.hpp"
 #include "servosim/host/jacobian_check.hpp"
 #include "servosim/host/model.hpp"
@@ -26,6 +31,31 @@ using namespace servosim;
 constexpr int kConverged = 0;
 constexpr int kNotConverged = 1;
 constexpr int kBadInput = 2;
+constexpr int kOutputFailed = 4;
+// 128 + the signal's number, the shells' and batch schedulers' convention.
+constexpr int kInterruptedBase = 128;
+
+// A keep-the-rows row limit for the plots of a long run (log.csv has them all).
+constexpr std::size_t kPlotRows = 20000;
+
+// The first SIGINT / SIGTERM asks the run to stop at the next iteration
+// boundary; a second one ends the process at once (the outputs are written
+// atomically, so none is left half-written).
+std::atomic<int> g_interrupt{0};
+
+extern "C" void on_interrupt(int signo) {
+  if (g_interrupt.exchange(signo) != 0) {
+    ::signal(signo, SIG_DFL);
+    ::raise(signo);
+  }
+}
+
+void catch_interrupts() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  for (int signo : {SIGINT, SIGTERM}) ::sigaction(signo, &action, nullptr);
+}
 
 struct Options {
   std::string scene;
@@ -43,11 +73,11 @@ struct Options {
 constexpr int kJacobianFails = 1;
 constexpr int kJacobianIncomplete = 3;
 
-void print_progress(const host::RunResult& r, long max_iterations) {
-  const auto n = r.log.num_rows();
+void print_progress(const host::RunResult& r, long max_iterations, double period) {
+  const auto n = r.log.rows_offered();
   if (n == 0) return;
   std::fprintf(stderr, "\r  iteration %6zu / %ld   t = %8.2f s   |s - s*| = %.3e  ", n, max_iterations,
-               r.log(n - 1, 1), r.log(n - 1, 2));
+               static_cast<double>(n) * period, r.summary.final_error_norm);
   std::fflush(stderr);
 }
 
@@ -55,13 +85,26 @@ int run(const Options& opt) {
   scene::Scene scene = scene::load_scene(opt.scene);
   if (opt.no_plots) scene.output.plots = false;
   host::Simulation sim(host::make_model(scene, opt.plugin_path));
-  const std::string out = opt.out.empty() ? "out/" + scene.name : opt.out;
+  // The directory is checked, locked and cleared before the run starts.
+  const cli::OutputDir out(opt.out.empty() ? "out/" + scene.name : opt.out);
+  std::unique_ptr<output::LogStream> stream;
+  if (scene.output.log) {
+    try {
+      stream = std::make_unique<output::LogStream>(out.file("log.csv"), sim.result().log.columns());
+    } catch (const std::exception& e) {
+      throw cli::OutputError(e.what());
+    }
+  }
+  sim.stream_rows_to(stream.get(), kPlotRows);
   if (!opt.quiet) std::cout << "servosim: running " << scene.name << " (" << opt.scene << ")\n";
   const bool tty = !opt.quiet && isatty(STDERR_FILENO);
-  const auto progress = [&](const host::RunResult& r) { print_progress(r, scene.stop.max_iterations); };
-  const host::RunResult& result = tty ? sim.run(progress) : sim.run();
+  const auto progress = [&](const host::RunResult& r) {
+    print_progress(r, scene.stop.max_iterations, scene.timing.control_period);
+  };
+  catch_interrupts();
+  const host::RunResult& result = sim.run(tty ? progress : std::function<void(const host::RunResult&)>(), &g_interrupt);
   if (tty) std::fprintf(stderr, "\r%80s\r", "");
-  const auto written = cli::write_run_outputs(sim, out);
+  const cli::WrittenOutputs written = cli::write_run_outputs(sim, out, stream.get());
   const output::Summary& s = result.summary;
   if (!opt.quiet) {
     std::cout << (s.converged ? "converged" : "NOT converged (" + s.reason + ")") << " after " << s.iterations
@@ -70,9 +113,16 @@ int run(const Options& opt) {
               << " mm, " << s.final_rotation_error_deg << " deg\n";
     if (!s.message.empty()) std::cout << "  " << s.message << "\n";
     for (const auto& m : result.messages) std::cout << "  plugin: " << m << "\n";
+    if (result.dropped_messages > 0)
+      std::cout << "  plugin: (" << result.dropped_messages << " more messages not kept)\n";
     std::cout << "wrote:\n";
-    for (const auto& w : written) std::cout << "  " << w << "\n";
+    for (const auto& w : written.written) std::cout << "  " << w << "\n";
   }
+  for (const auto& w : written.warnings) std::cerr << "servosim: warning: " << w << "\n";
+  for (const auto& e : written.errors) std::cerr << "error: " << e << "\n";
+  if (!written.errors.empty()) return kOutputFailed;
+  if (s.reason == output::stop_reason::interrupted && g_interrupt.load() != 0)
+    return kInterruptedBase + g_interrupt.load();
   return s.converged ? kConverged : kNotConverged;
 }
 
@@ -109,7 +159,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.footer(
       "Exit codes: 0 the task converged (or the command succeeded), 1 it did not converge, 2 bad input\n"
-      "(check --jacobian: see servosim check --help).\n"
+      "(scene, plugins, arguments, output directory), 4 an output could not be written, 130 / 143\n"
+      "interrupted by SIGINT / SIGTERM (outputs written); check --jacobian: see servosim check --help.\n"
       "Example: servosim run scenes/square_ibvs_mean.yaml --out out/square_ibvs_mean\n"
       "Scene format: docs/scene-format.md; outputs: docs/outputs.md");
   Options opt;
@@ -164,6 +215,12 @@ int main(int argc, char** argv) {
     return kBadInput;
   } catch (const loader::PluginError& e) {
     std::cerr << "error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const cli::OutputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory\n";
     return kBadInput;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -1,7 +1,5 @@
 #include "run_outputs.hpp"
 
-#include <filesystem>
-#include <iostream>
 
 #include "servosim/output/plots.hpp"
 
@@ -41,25 +39,34 @@ output::PlotSpec plot_spec(const host::Simulation& sim) {
 
 }  // namespace
 
-std::vector<std::string> write_run_outputs(const host::Simulation& sim, const std::string& dir) {
-  std::filesystem::create_directories(dir);
+WrittenOutputs write_run_outputs(const host::Simulation& sim, const OutputDir& dir, output::LogStream* stream) {
   const host::RunResult& result = sim.result();
   const scene::Scene& scene = sim.scene();
-  std::vector<std::string> written;
-  if (scene.output.log) {
-    result.log.write_csv(dir + "/log.csv");
-    written.push_back(dir + "/log.csv");
+  WrittenOutputs out;
+  if (stream != nullptr) {
+    if (stream->close())
+      out.written.push_back(stream->path());
+    else
+      out.errors.push_back(stream->error());
   }
-  output::write_summary_json(result.summary, dir + "/summary.json");
-  written.push_back(dir + "/summary.json");
+  try {
+    output::write_summary_json(result.summary, dir.file("summary.json"));
+    out.written.push_back(dir.file("summary.json"));
+  } catch (const std::exception& e) {
+    out.errors.push_back(e.what());
+  }
   if (scene.output.plots && result.log.num_rows() > 0) {
-    const output::PlotResult plots = output::write_plots(result.log, plot_spec(sim), dir);
-    for (const auto& p : plots.written) written.push_back(p);
-    // A plot that fails does not change the run's verdict.
-    for (const auto& f : plots.failures) std::cerr << "servosim: warning: " << f.message << "\n";
-    for (const auto& w : plots.warnings) std::cerr << "servosim: warning: " << w.message << "\n";
+    try {
+      const output::PlotResult plots = output::write_plots(result.log, plot_spec(sim), dir.path());
+      for (const auto& p : plots.written) out.written.push_back(p);
+      // A plot that cannot be drawn does not change the run's verdict.
+      for (const auto& f : plots.failures) out.warnings.push_back(f.message);
+      for (const auto& w : plots.warnings) out.warnings.push_back(w.message);
+    } catch (const std::exception& e) {
+      out.warnings.push_back(std::string("the plots were not drawn: ") + e.what());
+    }
   }
-  return written;
+  return out;
 }
 
 }  // namespace servosim::cli

@@ -4,6 +4,7 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_library(servosim_output
+  src/file_io.cpp
   src/run_log.cpp
   src/log_columns.cpp
   src/summary.cpp

@@ -2,10 +2,12 @@
 find_package(yaml-cpp 0.7 REQUIRED)
 
 add_library(servosim_scene
+  src/echo.cpp
   src/field_reader.cpp
   src/pose_spec.cpp
   src/scene.cpp
   src/scene_error.cpp
+  src/scene_file.cpp
   src/scene_loader.cpp
   src/yaml_tree.cpp
 )

@@ -3,15 +3,42 @@
 //  - a `polygon` target: the exact moments of the region bounded by the image
 //    of its vertices (the image of a planar polygon is the polygon of the
 //    projected vertices), L [6.34], [6.36], [6.38], [6.40];
-//  - a `points` target: discrete moments m_ij = sum_k x_k^i y_k^j (a = N is
-//    constant, so `a` is refused), L from the points' [6.16]
-//    (image_moments.hpp).
-// s = the selected ones of (a, xg, yg, alpha) (param `features`), then the
-// moments of param `moments`, each m_ij [6.33] or mu_ij [6.37] written
-// "m20", "mu11" (single digits i, j, 1 <= i + j <= 7; mu00 = a, mu10 = mu01 = 0
-// and m00 = a are refused). alpha [6.39] has period pi; of its representatives
-// alpha + k pi, s reports the one in (alpha* - pi/2, alpha* + pi/2], alpha* that
-// of the desired image, so s - s* has no jump.
+//  - a `points` target: discrete moments m_ij = sum_k x_k^i y_k^j, L from the
+//    points' [6.16] (image_moments.hpp); their area is a = mu20 + mu02
+//    (Tahri & Chaumette, "Point-based and region-based image moments for
+//    visual servoing of planar objects", IEEE T-RO 2005), not N.
+// s = the selected ones of (a, xg, yg, alpha, xn, yn, an, qx, qy) (param
+// `features`),
+// then the moments of param `moments`, each m_ij [6.33] or mu_ij [6.37]
+// written "m20", "mu11" (single digits i, j, 1 <= i + j <= 7; mu00, m00,
+// mu10 = mu01 = 0 are refused). alpha [6.39] has period pi; of its
+// representatives alpha + k pi, s reports the one in
+// (alpha* - pi/2, alpha* + pi/2], alpha* that of the desired image, so s - s*
+// has no jump.
+//
+// Normalised features (Tahri & Chaumette 2005): an = Z* sqrt(a*/a),
+// xn = an xg, yn = an yg, L by the chain rule (normalized_area_centroid).
+// a* is the area a of the desired image. Z* is the depth, at the desired
+// pose, of the target's plane along the ray through the desired image's
+// centroid (xg*, yg*): 1/Z* = A* xg* + B* yg* + C* [6.25] with (A*, B*, C*)
+// the target plane seen from the desired pose. The paper's Z* is "the desired
+// depth" of a plane parallel to the image, where every depth of the plane is
+// the same; this one is defined for any desired view, is the 1/Zg of [6.34]
+// at the desired pose (positive wherever L is defined), does not depend on
+// where the target's frame has its origin, and makes (xn*, yn*, an*) the
+// camera-frame point of the plane seen at the desired centroid (for a
+// parallel desired plane: the image centroid's 3-D point). The measured
+// desired centroid is read back through the model intrinsics to its true
+// ray, so Z* is the true depth there whatever the model. Z* and a* come from
+// the desired configuration (sdk::At::Desired) at each measurement, whatever
+// `depth` is: they define s, not L-hat's plane. A wrong Z* only scales xn,
+// yn, an, s* and their L together.
+//
+// qx, qy: Re q, Im q, q = c30 conj(c21)^3 / |c21|^4 of the centred complex
+// moments of third order (Moments::third_order_invariants): invariant to
+// the image's translations, rotation and scaling, so for a target parallel
+// to the image they move with wx, wy only (Tahri & Chaumette 2005's way of
+// completing xn, yn, an, alpha).
 //
 // Depth. Every L needs the target plane 1/Z = A x + B y + C [6.25], from the
 // target's plane n . X = d (fitted once, in the body frame): `depth`
@@ -25,11 +52,15 @@
 // coordinates ((A, B, C) K^-1: each image point keeps its true depth).
 // L_true, the exact derivative of the measured s, is the chain rule of that
 // affine map over the true moments: a_m = kx ky a, mu_ij,m = kx^(i+1) ky^(j+1)
-// mu_ij (region; kx^i ky^j discrete), m_ij,m = sum of binomial terms of m_kl.
+// mu_ij (region; kx^i ky^j discrete), m_ij,m = sum of binomial terms of m_kl;
+// the discrete area a_m = kx^2 mu20 + ky^2 mu02; xn, yn, an by the same chain
+// rule as L-hat, over (a_m, xg_m, yg_m) and their exact L; qx, qy likewise
+// over the measured mu_3j and their exact L.
 //
 // Loss: a vertex (or point) behind the camera or outside the image, a
 // degenerate image (zero area), an undefined orientation (mu20 == mu02 and
-// mu11 == 0, e.g. a square seen face-on) throw SERVOSIM_FEATURE_LOST.
+// mu11 == 0, e.g. a square seen face-on), undefined qx, qy (c21 = 0) throw
+// SERVOSIM_FEATURE_LOST.
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -55,18 +86,25 @@ double binomial(int n, int k) {
   return c;
 }
 
-enum class RowKind { Area, Xg, Yg, Alpha, Raw, Centred };
+enum class RowKind { Area, Xg, Yg, Alpha, Xn, Yn, An, Qx, Qy, Raw, Centred };
 
 struct Row {
   RowKind kind;
   int i = 0, j = 0;
   std::string name;
-  int order() const {  // order of the moments its L needs
+  bool normalised() const { return kind == RowKind::Xn || kind == RowKind::Yn || kind == RowKind::An; }
+  // Order of the moments its L needs; the area of points, mu20 + mu02, is of order 2.
+  int order(bool region) const {
     switch (kind) {
-      case RowKind::Area:
       case RowKind::Xg:
       case RowKind::Yg: return 2;
+      case RowKind::Area:
+      case RowKind::Xn:
+      case RowKind::Yn:
+      case RowKind::An: return region ? 2 : 3;
       case RowKind::Alpha: return 3;
+      case RowKind::Qx:
+      case RowKind::Qy: return 4;
       default: return i + j + 1;
     }
   }
@@ -77,8 +115,14 @@ Row parse_feature(const std::string& text) {
   if (text == "xg") return {RowKind::Xg, 0, 0, text};
   if (text == "yg") return {RowKind::Yg, 0, 0, text};
   if (text == "alpha") return {RowKind::Alpha, 0, 0, text};
-  throw std::invalid_argument("camera_moments: parameter 'features': expected a list of a, xg, yg, alpha, got '" +
-                              text + "'");
+  if (text == "xn") return {RowKind::Xn, 0, 0, text};
+  if (text == "yn") return {RowKind::Yn, 0, 0, text};
+  if (text == "an") return {RowKind::An, 0, 0, text};
+  if (text == "qx") return {RowKind::Qx, 0, 0, text};
+  if (text == "qy") return {RowKind::Qy, 0, 0, text};
+  throw std::invalid_argument(
+      "camera_moments: parameter 'features': expected a list of a, xg, yg, alpha, xn, yn, an, qx, qy, got '" + text +
+      "'");
 }
 
 Row parse_moment(const std::string& text) {
@@ -123,7 +167,8 @@ class CameraMoments : public sdk::Sensor {
       if (!seen.insert(row.name).second)
         throw std::invalid_argument("camera_moments: parameter '" + std::string(param) + "': '" + row.name +
                                     "' is given twice");
-      order_ = std::max(order_, row.order());
+      order_ = std::max(order_, row.order(region_));
+      normalised_ = normalised_ || row.normalised();
       rows_.push_back(std::move(row));
     };
     for (const std::string& f : ctx.strings("features")) add(parse_feature(f), "features");
@@ -131,9 +176,6 @@ class CameraMoments : public sdk::Sensor {
     if (rows_.empty())
       throw std::invalid_argument("camera_moments: parameters 'features' and 'moments' are both empty: nothing to "
                                   "measure");
-    if (!region_ && seen.count("a"))
-      throw std::invalid_argument(who + " is a points target: its area a = N is constant (L = 0); leave 'a' out of "
-                                        "parameter 'features'");
   }
 
   int dimension() const override { return static_cast<int>(rows_.size()); }
@@ -190,8 +232,9 @@ class CameraMoments : public sdk::Sensor {
     return region_ ? Moments::of_polygon(image, order_) : Moments::of_points(image, order_);
   }
 
-  // alpha of the desired image (measured coordinates), when it is defined.
-  std::optional<double> desired_orientation() const {
+  // The moments of the desired image (measured coordinates), when every
+  // point is in front of the desired camera and the image is not degenerate.
+  std::optional<Moments> desired_moments() const {
     const Pose cdMo = camera_.cMf(geometry_.body, sdk::At::Desired);
     std::vector<Eigen::Vector2d> image;
     for (const Vector3& p : geometry_.points) {
@@ -202,10 +245,46 @@ class CameraMoments : public sdk::Sensor {
       image.push_back(x);
     }
     try {
-      return moments_of(image).orientation();
+      return moments_of(image);
     } catch (const std::invalid_argument&) {
       return std::nullopt;
     }
+  }
+
+  // alpha of the desired image (measured coordinates), when it is defined.
+  std::optional<double> desired_orientation() const {
+    const std::optional<Moments> Md = desired_moments();
+    if (!Md) return std::nullopt;
+    try {
+      return Md->orientation();
+    } catch (const std::invalid_argument&) {
+      return std::nullopt;
+    }
+  }
+
+  // Z* and a* of xn, yn, an (see the header): a* = a of the desired image,
+  // 1/Z* = A* xg* + B* yg* + C* [6.25] with the desired plane in measured
+  // coordinates (each measured point keeps its true depth).
+  struct NormalisationReference {
+    double Z_star, a_star;
+  };
+  NormalisationReference normalisation_reference() const {
+    const std::optional<Moments> Md = desired_moments();
+    if (!Md)
+      throw std::invalid_argument("xn, yn, an need Z* and a* of the desired image, and the target is behind the "
+                                  "camera or degenerate at the desired pose");
+    const InverseDepthPlane plane = map_.plane(true_plane(camera_.cMf(geometry_.body, sdk::At::Desired)));
+    const double inverse_Z = plane.inverse_depth(Md->xg(), Md->yg());
+    if (!(inverse_Z > 0.0))
+      throw std::invalid_argument("xn, yn, an need Z*, and the target's plane at the desired centroid is not in "
+                                  "front of the desired camera (1/Z* = " + std::to_string(inverse_Z) + ")");
+    return {1.0 / inverse_Z, Md->area()};
+  }
+
+  // L_true of the measured area a_m: kx ky L_a (region), kx^2 L_mu20 + ky^2 L_mu02 (points).
+  RowVector6 area_true(const Moments& Mt, const InverseDepthPlane& plane) const {
+    if (region_) return map_.kx * map_.ky * Mt.interaction_area(plane);
+    return map_.kx * map_.kx * Mt.interaction_mu(2, 0, plane) + map_.ky * map_.ky * Mt.interaction_mu(0, 2, plane);
   }
 
   void measure_rows(sdk::At at, sdk::SensorOutput& out) const {
@@ -228,20 +307,60 @@ class CameraMoments : public sdk::Sensor {
     const bool want_true = out.wants_L_true();
     const std::optional<Moments> Mt = want_true ? std::optional<Moments>(moments_of(image_true)) : std::nullopt;
 
+    // xn, yn, an (Tahri & Chaumette 2005), from (a, xg, yg) and their L.
+    Feature<3> normalised{}, normalised_true{};
+    if (normalised_) {
+      const NormalisationReference ref = normalisation_reference();
+      normalised = M.normalized_feature(ref.Z_star, ref.a_star, plane);
+      if (want_true) {
+        Feature<3> measured;  // (a_m, xg_m, yg_m) with their exact L
+        measured.s << M.area(), M.xg(), M.yg();
+        measured.L.row(0) = area_true(*Mt, plane_true);
+        const InteractionMatrix<2> L_g = Mt->interaction_centroid(plane_true);
+        measured.L.row(1) = map_.kx * L_g.row(0);
+        measured.L.row(2) = map_.ky * L_g.row(1);
+        normalised_true = normalized_area_centroid(measured, ref.Z_star, ref.a_star);
+      }
+    }
+
+    std::optional<Feature<2>> invariants, invariants_true;  // qx, qy
     for (std::size_t r = 0; r < rows_.size(); ++r) {
       const Row& row = rows_[r];
       const int ri = static_cast<int>(r);
       switch (row.kind) {
-        case RowKind::Area:
+        case RowKind::Area: {
+          out.s(ri) = M.area();                            // m00, or mu20 + mu02 of points
+          out.L_hat.row(ri) = M.interaction_area(plane);  // [6.34]; L_mu20 + L_mu02 of points
+          if (want_true) out.L_true().row(ri) = area_true(*Mt, plane_true);
+          break;
+        }
         case RowKind::Xg:
         case RowKind::Yg: {
-          const int k = row.kind == RowKind::Area ? 0 : row.kind == RowKind::Xg ? 1 : 2;
-          const Feature<3> f = M.area_centroid_feature(plane);  // [6.34]
-          out.s(ri) = f.s(k);
-          out.L_hat.row(ri) = f.L.row(k);
+          const int k = row.kind == RowKind::Xg ? 0 : 1;
+          out.s(ri) = k == 0 ? M.xg() : M.yg();
+          out.L_hat.row(ri) = M.interaction_centroid(plane).row(k);  // [6.34]
+          if (want_true)
+            out.L_true().row(ri) = (k == 0 ? map_.kx : map_.ky) * Mt->interaction_centroid(plane_true).row(k);
+          break;
+        }
+        case RowKind::Xn:
+        case RowKind::Yn:
+        case RowKind::An: {
+          const int k = row.kind == RowKind::Xn ? 0 : row.kind == RowKind::Yn ? 1 : 2;
+          out.s(ri) = normalised.s(k);
+          out.L_hat.row(ri) = normalised.L.row(k);
+          if (want_true) out.L_true().row(ri) = normalised_true.L.row(k);
+          break;
+        }
+        case RowKind::Qx:
+        case RowKind::Qy: {
+          const int k = row.kind == RowKind::Qx ? 0 : 1;
+          if (!invariants) invariants = M.third_order_invariants(plane);
+          out.s(ri) = invariants->s(k);
+          out.L_hat.row(ri) = invariants->L.row(k);
           if (want_true) {
-            const double scale = k == 0 ? map_.kx * map_.ky : k == 1 ? map_.kx : map_.ky;
-            out.L_true().row(ri) = scale * Mt->interaction_area_centroid(plane_true).row(k);
+            if (!invariants_true) invariants_true = invariants_true_of(M, *Mt, plane_true);
+            out.L_true().row(ri) = invariants_true->L.row(k);
           }
           break;
         }
@@ -274,6 +393,22 @@ class CameraMoments : public sdk::Sensor {
     }
   }
 
+  // qx, qy of the measured image with their exact L: the measured mu_ij,m =
+  // kx^(i+w) ky^(j+w) mu_ij (w = 1 region, 0 points) and their L through
+  // the chain rule of third_order_invariants.
+  Feature<2> invariants_true_of(const Moments& M, const Moments& Mt, const InverseDepthPlane& plane) const {
+    const int w = region_ ? 1 : 0;
+    const int ij[4][2] = {{3, 0}, {2, 1}, {1, 2}, {0, 3}};
+    Eigen::Vector4d mu3;
+    Eigen::Matrix<double, 4, 6> L_mu3;
+    for (int r = 0; r < 4; ++r) {
+      const int i = ij[r][0], j = ij[r][1];
+      mu3(r) = M.mu(i, j);
+      L_mu3.row(r) = std::pow(map_.kx, i + w) * std::pow(map_.ky, j + w) * Mt.interaction_mu(i, j, plane);
+    }
+    return third_order_invariants(mu3, L_mu3);
+  }
+
   // d alpha_m, alpha_m = 1/2 atan2(Q, P), P = kx^2 mu20 - ky^2 mu02, Q = 2 kx ky mu11 (true mu_ij).
   RowVector6 orientation_true(const Moments& Mt, const InverseDepthPlane& plane) const {
     const double kx = map_.kx, ky = map_.ky;
@@ -303,6 +438,7 @@ class CameraMoments : public sdk::Sensor {
   DepthChoice depth_;
   double depth_value_;
   bool region_ = true;
+  bool normalised_ = false;  // some of xn, yn, an selected: Z*, a* needed
   Vector3 centre_ = Vector3::Zero();  // the target plane, body frame: normal_ . (X - centre_) = 0
   Vector3 normal_ = Vector3::UnitZ();
   std::vector<Row> rows_;
@@ -313,13 +449,15 @@ class CameraMoments : public sdk::Sensor {
 }  // namespace servosim::sensors
 
 SERVOSIM_SENSOR_PLUGIN(servosim::sensors::CameraMoments, "camera_moments", "1.0",
-                       "Image moments of a planar polygon (or discrete moments of points) with L [6.34]-[6.40]",
+                       "Image moments of a planar polygon (or discrete moments of points) with L [6.34]-[6.40], "
+                       "and the normalised xn, yn, an of Tahri & Chaumette 2005",
                        SERVOSIM_PARAM_STRING("target", SERVOSIM_REQUIRED, "polygon or points target"),
                        SERVOSIM_PARAM_CHOICE("depth", "current", "current|desired|constant",
                                              "target plane in L-hat: current (true), desired (at the desired pose), "
                                              "constant (fronto-parallel at depth_value)"),
                        SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0),
                        SERVOSIM_PARAM_STRING_LIST("features", "[a, xg, yg, alpha]",
-                                                  "which of a, xg, yg, alpha (s keeps the order given)"),
+                                                  "which of a, xg, yg, alpha, xn, yn, an, qx, qy (s keeps the "
+                                                  "order given)"),
                        SERVOSIM_PARAM_STRING_LIST("moments", "[]",
                                                   "more moments after the features: m_ij as m20, mu_ij as mu11"));

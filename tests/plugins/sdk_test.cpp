@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -31,10 +32,14 @@ constexpr int32_t kSpecCount = sizeof(kSpecs) / sizeof(kSpecs[0]);
 
 using Params = std::vector<std::pair<std::string, std::string>>;
 
-Context make(const Params& given, const servosim_host* host = nullptr, uint64_t seed = 0) {
+// `defaults`: keys whose values the host filled in from the declaration (given = 0).
+Context make(const Params& given, const servosim_host* host = nullptr, uint64_t seed = 0,
+             const std::vector<std::string>& defaults = {}) {
   std::vector<servosim_param> params;
-  for (const auto& [k, v] : given)
-    params.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), k.c_str(), v.c_str()});
+  for (const auto& [k, v] : given) {
+    const bool filled = std::find(defaults.begin(), defaults.end(), k) != defaults.end();
+    params.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), k.c_str(), v.c_str(), filled ? 0 : 1});
+  }
   return Context(host, "unit", "u0", kSpecs, kSpecCount, params.data(), static_cast<int32_t>(params.size()), seed);
 }
 
@@ -88,6 +93,16 @@ TEST(SdkContext, ChoicesBoundsAndListLengthsAreChecked) {
     EXPECT_EQ(status, SERVOSIM_BAD_PARAMETER) << what;
     EXPECT_NE(what.find(message), std::string::npos) << what;
   }
+}
+
+// The host passes every declared parameter, the defaults filled in and
+// marked: given() still tells what the scene gave.
+TEST(SdkContext, DefaultsTheHostFilledInAreNotGiven) {
+  const Context ctx = make({{"target", "t"}, {"gain", "0.5"}, {"mode", "exact"}}, nullptr, 0, {"gain", "mode"});
+  EXPECT_TRUE(ctx.given("target"));
+  EXPECT_FALSE(ctx.given("gain"));
+  EXPECT_FALSE(ctx.given("mode"));
+  EXPECT_EQ(ctx.string("mode"), "exact");  // the value passed is used
 }
 
 TEST(SdkContext, GivenValuesOverrideDefaults) {
@@ -350,7 +365,7 @@ TEST(SdkMacro, DescriptorOfAPluginWithoutParameters) {
   testkit::FakeHost host;
   void* self = nullptr;
   char error[256] = "";
-  const servosim_param unknown{static_cast<uint32_t>(sizeof(servosim_param)), "gain", "1"};
+  const servosim_param unknown{static_cast<uint32_t>(sizeof(servosim_param)), "gain", "1", 1};
   servosim_create_info info{};
   info.struct_size = sizeof info;
   info.host = host.table();

@@ -433,7 +433,7 @@ const ErrorCase kErrorCases[] = {
     {"NegativeGain", "gain: 0.5", "gain: -0.5", "controller.gain", "expected a number > 0, got '-0.5'", "-0.5"},
     {"SeedNegative", "  gain: 0.5\n", "  gain: 0.5\nseed: -1\n", "seed", "expected an integer in [0, 4294967295]", "-1"},
     {"MaxIterationsZero", "  gain: 0.5\n", "  gain: 0.5\nstop: {max_iterations: 0}\n", "stop.max_iterations",
-     "expected an integer >= 1, got '0'", "0}", 1},
+     "expected an integer in [1, 10000000], got '0'", "0}", 1},
     {"AtConvergenceNotBool", "  gain: 0.5\n", "  gain: 0.5\nstop: {max_iterations: 10, at_convergence: maybe}\n",
      "stop.at_convergence", "expected true or false, got 'maybe'", "maybe"},
     {"AtConvergenceQuoted", "  gain: 0.5\n", "  gain: 0.5\nstop:\n  at_convergence: \"false\"\n", "stop.at_convergence",

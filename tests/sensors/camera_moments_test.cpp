@@ -2,14 +2,17 @@
 //
 // Targets: a pentagon (`polygon`, region moments) and 6 points (`points`,
 // discrete moments), both in the tilted plane z = 0.2 x - 0.1 y of the object
-// frame. s = (a, xg, yg, alpha) (points: xg, yg, alpha) and 14 raw and centred
-// moments of orders 1-3. On 29 scenes (viewing_scenes: 25 random, 4 at or next
-// to the desired pose):
+// frame. s = (a, xg, yg, alpha, xn, yn, an) (points: a = mu20 + mu02) and 14
+// raw and centred moments of orders 1-3. On 29 scenes (viewing_scenes: 25
+// random, 4 at or next to the desired pose):
 // - s against moments computed here by an independent method: the integral
 //   over a fan of triangles with the 7-point degree-5 Gauss rule (exact for
 //   these polynomials of degree <= 3), centred moments integrated directly
 //   (not from the raw ones), discrete moments summed; alpha within pi/2 of
-//   alpha* of the desired image: 1e-9 relative, also with a wrong model;
+//   alpha* of the desired image; xn, yn, an (Tahri & Chaumette 2005) with a*
+//   the area of the desired image and Z* the depth of the target plane along
+//   the true ray of the desired image's centroid, computed here: 1e-9
+//   relative, also with a wrong model;
 // - L_hat (depth current) against central differences of s under motions of
 //   the fake camera, wMc <- wMc exp(+-h xi_k), h = 1e-6: each row within 1e-6
 //   of its own largest entry (the moments span several orders of magnitude;
@@ -20,6 +23,8 @@
 //   depth = desired: L* against the differences there; depth = constant: exact
 //   for a fronto-parallel target at depth_value.
 // alpha under a roll phi of the camera: alpha* - phi, within pi/2 of alpha*.
+// xn, yn, an of a target in a plane parallel to the image, at a parallel
+// desired view: an = Z and the translation block of L is -I3.
 // Loss of view and refused parameters, with their messages.
 #include <gtest/gtest.h>
 
@@ -83,7 +88,11 @@ struct Case {
   bool region;
 };
 
-const std::vector<Case> kCases = {{"poly", {"a", "xg", "yg", "alpha"}, true}, {"dots", {"xg", "yg", "alpha"}, false}};
+const std::vector<Case> kCases = {{"poly", {"a", "xg", "yg", "alpha", "xn", "yn", "an"}, true},
+                                  {"dots", {"an", "xg", "a", "yg", "alpha", "yn", "xn"}, false}};
+
+// The targets' plane n . X = 0 in the object frame: z = 0.2 x - 0.1 y.
+const Vector3 kPlaneNormal = Vector3(-0.2, 0.1, 1.0).normalized();
 
 Params params_of(const Case& c, const std::string& depth = "current", const std::string& depth_value = "1.0") {
   return {{"target", c.target},
@@ -129,7 +138,7 @@ double sum_over(const std::vector<Eigen::Vector2d>& v, const Integrand& f) {
 }
 
 struct Reference {
-  double a, xg, yg, alpha;
+  double a, xg, yg, alpha;  // a: the area feature, m00 of a region, mu20 + mu02 of points
   std::function<double(int, int)> m, mu;
 };
 
@@ -138,9 +147,9 @@ Reference reference(const FakeSensorHost& host, const Pose& cMo, const std::vect
   for (const Vector3& p : body) image.push_back(measured_image(host, cMo * p));
   const auto moment = [image, region](const Integrand& f) { return region ? integrate(image, f) : sum_over(image, f); };
   Reference r;
-  r.a = moment([](double, double) { return 1.0; });
-  r.xg = moment([](double x, double) { return x; }) / r.a;
-  r.yg = moment([](double, double y) { return y; }) / r.a;
+  const double m00 = moment([](double, double) { return 1.0; });
+  r.xg = moment([](double x, double) { return x; }) / m00;
+  r.yg = moment([](double, double y) { return y; }) / m00;
   r.m = [moment](int i, int j) {
     return moment([i, j](double x, double y) { return std::pow(x, i) * std::pow(y, j); });
   };
@@ -149,17 +158,32 @@ Reference reference(const FakeSensorHost& host, const Pose& cMo, const std::vect
     return moment([=](double x, double y) { return std::pow(x - xg, i) * std::pow(y - yg, j); });
   };
   r.alpha = 0.5 * std::atan2(2.0 * r.mu(1, 1), r.mu(2, 0) - r.mu(0, 2));
+  r.a = region ? m00 : r.mu(2, 0) + r.mu(0, 2);
   return r;
+}
+
+// Z* of xn, yn, an: the depth of the target plane, seen from cdMo, along the
+// true camera's ray through the measured centroid (xg, yg) of the desired image.
+double desired_depth(const FakeSensorHost& host, const Pose& cdMo, double xg, double yg) {
+  const Vector3 n = cdMo.linear() * kPlaneNormal;
+  return n.dot(cdMo.translation()) / n.dot(true_ray(host, Eigen::Vector2d(xg, yg)));
 }
 
 VectorX expected_s(const FakeSensorHost& host, const Case& c, const Pose& wMo, const Pose& wMc, const Pose& wMcd) {
   const std::vector<Vector3> body = c.region ? pentagon() : dots();
   const Reference r = reference(host, inverse(wMc) * wMo, body, c.region);
-  const double alpha_star = reference(host, inverse(wMcd) * wMo, body, c.region).alpha;
+  const Reference star = reference(host, inverse(wMcd) * wMo, body, c.region);
+  const double Z_star = desired_depth(host, inverse(wMcd) * wMo, star.xg, star.yg);
+  const double an = Z_star * std::sqrt(star.a / r.a);
   std::vector<double> s;
   for (const std::string& f : c.features)
-    s.push_back(f == "a" ? r.a : f == "xg" ? r.xg : f == "yg" ? r.yg
-                                                              : alpha_star + std::remainder(r.alpha - alpha_star, kPi));
+    s.push_back(f == "a"    ? r.a
+                : f == "xg" ? r.xg
+                : f == "yg" ? r.yg
+                : f == "xn" ? an * r.xg
+                : f == "yn" ? an * r.yg
+                : f == "an" ? an
+                            : star.alpha + std::remainder(r.alpha - star.alpha, kPi));
   for (const std::string& m : kMoments) {
     const bool centred = m.rfind("mu", 0) == 0;
     const int i = m[centred ? 2 : 1] - '0', j = m[centred ? 3 : 2] - '0';
@@ -204,6 +228,9 @@ TEST(CameraMomentsPlugin, DimensionNamesAndPeriods) {
   EXPECT_EQ(mixed.periods(), (std::vector<double>{kPi, 0.0, 0.0, 0.0}));
   const SensorInstance only_moments(plugin(), host, {{"target", "dots"}, {"features", "[]"}, {"moments", "[m20]"}});
   EXPECT_EQ(only_moments.names(), (Names{"m20"}));
+  const SensorInstance normalised(plugin(), host, {{"target", "dots"}, {"features", "[xn, yn, an, alpha, a]"}});
+  EXPECT_EQ(normalised.names(), (Names{"xn", "yn", "an", "alpha", "a"}));
+  EXPECT_EQ(normalised.periods(), (std::vector<double>{0.0, 0.0, 0.0, kPi, 0.0}));
 }
 
 TEST(CameraMomentsPlugin, ValuesMatchAnIndependentIntegration) {
@@ -303,7 +330,8 @@ TEST(CameraMomentsPlugin, ConstantDepthIsExactForAFrontoParallelTargetAtThatDept
       cMo.linear() = Eigen::AngleAxisd(roll(rng), Vector3::UnitZ()).toRotationMatrix() *
                      Eigen::Quaterniond::FromTwoVectors(n, Vector3::UnitZ()).toRotationMatrix();
       cMo.translation() = Vector3(u(rng), u(rng), Z);  // the plane through the object origin, at depth Z
-      host.set_scene(Pose::Identity(), inverse(cMo), Pose::Identity());
+      // The desired camera 0.1 m further back (xn, yn, an take Z* and a* there).
+      host.set_scene(Pose::Identity(), inverse(cMo), inverse(cMo) * pose_at(Vector3(0.01, -0.02, -0.1)));
       expect_constant_depth_is_exact(plugin(), host, params_of(c, "constant", std::to_string(Z)),
                                      params_of(c, "constant", std::to_string(1.3 * Z)), kFd, kH);
     }
@@ -323,6 +351,55 @@ TEST(CameraMomentsPlugin, OrientationFollowsARollOfTheCameraWithinHalfAPeriod) {
       EXPECT_LE(std::abs(now.s(0) - star.s(0)), 0.5 * kPi + 1e-12);
     });
   }
+}
+
+// Tahri & Chaumette 2005: a target in a plane parallel to the image at depth
+// Z, the desired view parallel too (depth Z*, another centroid and roll):
+// an = Z (1e-12 relative) and L_hat of (xn, yn, an), depth current, has the
+// translation block -I3 (1e-12), as has L_true; then the differences agree
+// (kFd). A square polygon and 6 points, 10 seeded configurations each.
+TEST(CameraMomentsPlugin, NormalisedFeaturesDecoupleTranslationsForAParallelTarget) {
+  const auto flat_targets = [](FakeSensorHost& host) {
+    std::vector<Vector3> pts;
+    for (const Vector3& p : dots()) pts.emplace_back(p.x(), p.y(), 0.0);
+    host.set_target("flat_dots", SERVOSIM_GEOMETRY_POINTS, pts);
+    host.set_target("square", SERVOSIM_GEOMETRY_POLYGON,
+                    {Vector3(-0.1, -0.1, 0), Vector3(0.1, -0.1, 0), Vector3(0.1, 0.1, 0), Vector3(-0.1, 0.1, 0)});
+  };
+  auto rng = seeded_rng(608);
+  std::uniform_real_distribution<double> o(-0.2, 0.2), roll(-3.0, 3.0), depth(0.5, 1.5);
+  const auto parallel_view = [&](double Z) {
+    return pose_at(Vector3(o(rng) * Z, o(rng) * Z, Z), Eigen::AngleAxisd(roll(rng), Vector3::UnitZ()).toRotationMatrix());
+  };
+  for (const char* target : {"square", "flat_dots"})
+    for (int i = 0; i < 10; ++i) {
+      SCOPED_TRACE(std::string(target) + ", configuration " + std::to_string(i));
+      const double Z = depth(rng);
+      const Pose cMo = parallel_view(Z), cdMo = parallel_view(depth(rng));
+      HostedSensor hs(plugin(), {{"target", target}, {"features", "[xn, yn, an]"}}, flat_targets,
+                      {Pose::Identity(), inverse(cMo), inverse(cdMo)});
+      const Measurement now = hs.sensor.measure(SERVOSIM_AT_CURRENT);
+      ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
+      EXPECT_NEAR(now.s(2), Z, 1e-12 * Z);
+      EXPECT_TRUE(matrices_near(now.L_hat.leftCols(3), -Matrix3::Identity(), 1e-12));
+      EXPECT_TRUE(matrices_near(now.L_true.leftCols(3), -Matrix3::Identity(), 1e-12));
+      expect_matches_camera_motion(hs.sensor, hs.host, kFd, kH);
+    }
+}
+
+// xn, yn, an need the desired image: with the target behind the desired
+// camera they are lost, naming Z* and a*; the other features are not.
+TEST(CameraMomentsPlugin, NormalisedFeaturesNeedTheDesiredImage) {
+  FakeSensorHost host;
+  add_targets(host);
+  host.set_scene(Pose::Identity(), inverse(pose_at(Vector3(0.01, 0.02, 1.0))),
+                 inverse(pose_at(Vector3(0.01, 0.02, -1.0))));
+  const SensorInstance normalised(plugin(), host, {{"target", "dots"}, {"features", "[xg, an]"}});
+  expect_lost(normalised.measure(SERVOSIM_AT_CURRENT),
+              "camera_moments: target 'dots': xn, yn, an need Z* and a* of the desired image");
+  const SensorInstance plain(plugin(), host, {{"target", "dots"}, {"features", "[a, xg]"}});
+  const Measurement now = plain.measure(SERVOSIM_AT_CURRENT);
+  EXPECT_EQ(now.status, SERVOSIM_OK) << now.error;
 }
 
 struct LossCase {
@@ -370,8 +447,9 @@ TEST(CameraMomentsPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "nowhere"}}, "camera_moments: parameter 'target': no target 'nowhere'"},
       {{{"depth", "current"}}, "missing required parameter 'target'"},
       {{{"target", "poly"}, {"features", "[a, area]"}},
-       "camera_moments: parameter 'features': expected a list of a, xg, yg, alpha, got 'area'"},
+       "camera_moments: parameter 'features': expected a list of a, xg, yg, alpha, xn, yn, an, got 'area'"},
       {{{"target", "poly"}, {"features", "[xg, xg]"}}, "camera_moments: parameter 'features': 'xg' is given twice"},
+      {{{"target", "dots"}, {"features", "[an, xn, an]"}}, "camera_moments: parameter 'features': 'an' is given twice"},
       {{{"target", "poly"}, {"moments", "[m20, m20]"}}, "camera_moments: parameter 'moments': 'm20' is given twice"},
       {{{"target", "poly"}, {"moments", "[m3]"}}, "camera_moments: parameter 'moments': 'm3' is not a moment"},
       {{{"target", "poly"}, {"moments", "[n20]"}}, "camera_moments: parameter 'moments': 'n20' is not a moment"},
@@ -381,7 +459,6 @@ TEST(CameraMomentsPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "poly"}, {"moments", "[m00]"}}, "'m00' is the area: use 'a' in parameter 'features'"},
       {{{"target", "poly"}, {"features", "[]"}}, "parameters 'features' and 'moments' are both empty"},
       {{{"target", "poly"}, {"features", "a"}}, "parameter 'features' of plugin 'camera_moments': expected"},
-      {{{"target", "dots"}}, "camera_moments: target 'dots' is a points target: its area a = N is constant"},
       {{{"target", "line"}, {"features", "[xg]"}},
        "camera_moments: target 'line': its vertices or points are all on one line"},
       {{{"target", "bent"}}, "camera_moments: target 'bent': vertex or point"},

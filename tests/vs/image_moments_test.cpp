@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -234,7 +236,10 @@ TEST(ImageMoments, DiscreteMomentsAreSums) {
   const Polygon pts = {{0.1, 0.2}, {-0.3, 0.05}, {0.25, -0.15}, {0.0, 0.4}};
   const Moments M = Moments::of_points(pts, 4);
   EXPECT_EQ(M.kind(), MomentKind::Discrete);
-  EXPECT_DOUBLE_EQ(M.area(), 4.0);
+  EXPECT_DOUBLE_EQ(M.m(0, 0), 4.0);  // N
+  double spread = 0.0;               // the area feature mu20 + mu02
+  for (const auto& p : pts) spread += (p - Eigen::Vector2d(0.0125, 0.125)).squaredNorm();
+  EXPECT_NEAR(M.area(), spread, 1e-14);
   for (int d = 0; d <= 4; ++d)
     for (int j = 0; j <= d; ++j) {
       const int i = d - j;
@@ -388,7 +393,7 @@ TEST(ImageMoments, DiscreteInteractionMatchesFiniteDifferences) {
         for (int j = 0; j <= d; ++j) s(k++) = raw(d - j, j);
       for (int d = 2; d <= 3; ++d)
         for (int j = 0; j <= d; ++j) s(k++) = cen(d - j, j);
-      s(k++) = N;
+      s(k++) = cen(2, 0) + cen(0, 2);  // the area of discrete moments (Tahri & Chaumette 2005)
       s(k++) = xg;
       s(k++) = yg;
       s(k++) = 0.5 * std::atan2(2.0 * cen(1, 1), cen(2, 0) - cen(0, 2));
@@ -510,6 +515,181 @@ TEST(ImageMoments, OrientationTranslationPartVanishesForParallelPlane) {
 }
 
 // ------------------------------------------------------------------------
+// Normalised area and centroid (Tahri & Chaumette, "Point-based and
+// region-based image moments for visual servoing of planar objects", IEEE
+// T-RO 2005): x_n = a_n xg, y_n = a_n yg, a_n = Z* sqrt(a*/a), a = m00 of a
+// region, mu20 + mu02 of points.
+
+// The area feature, centroid and normalised features of an image, computed
+// here: region moments by the boundary integral, discrete ones as sums.
+struct Normalised {
+  double a, xg, yg;
+  Eigen::Vector3d s(double Z_star, double a_star) const {
+    const double an = Z_star * std::sqrt(a_star / a);
+    return {an * xg, an * yg, an};
+  }
+};
+Normalised normalised_of(const Polygon& P, bool region) {
+  if (region) {
+    const Geo g = geo_of(P);
+    return {g.a, g.xg, g.yg};
+  }
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& p : P) c += p / static_cast<double>(P.size());
+  double a = 0.0;
+  for (const auto& p : P) a += (p - c).squaredNorm();  // mu20 + mu02
+  return {a, c.x(), c.y()};
+}
+
+// Z* of the plugin's choice, computed here: the depth of the object plane
+// z = 0 along the ray through the image centroid (xg*, yg*) of the desired
+// view cdMo, Z = d / (n . (xg, yg, 1)) for the plane n . X = d.
+double depth_along_ray(const Pose& cdMo, double xg, double yg) {
+  const Vector3 n = cdMo.linear().col(2);
+  return n.dot(cdMo.translation()) / n.dot(Vector3(xg, yg, 1.0));
+}
+
+// L of (x_n, y_n, a_n) against central differences of the features computed
+// here, for a region (random star polygon) and for 5-8 points, each at 25
+// seeded poses (random_viewing_pose: tilts up to 0.5 rad, so the object plane
+// is tilted in the image), Z* and a* from a random desired view of the same
+// object (itself tilted). h = 1e-6, each row within 1e-6 * max|row| + 1e-12;
+// s within 1e-12 relative.
+TEST(ImageMoments, NormalisedFeaturesMatchFiniteDifferences) {
+  for (bool region : {true, false}) {
+    auto rng = test::seeded_rng(region ? 8 : 9);
+    double worst = 0.0;
+    for (int trial = 0; trial < 25; ++trial) {
+      SCOPED_TRACE(std::string(region ? "region" : "points") + ", trial " + std::to_string(trial));
+      const std::vector<Vector3> oX =
+          region ? random_planar_polygon(rng, 4 + trial % 4) : random_planar_points(rng, 5 + trial % 4);
+      const Pose cdMo = test::random_viewing_pose(rng);
+      const Pose cMo = test::random_viewing_pose(rng);
+      const Normalised star = normalised_of(project_all(cdMo, oX), region);
+      const double Z_star = depth_along_ray(cdMo, star.xg, star.yg), a_star = star.a;
+      ASSERT_GT(Z_star, 0.0);
+
+      const Polygon image = project_all(cMo, oX);
+      const Moments M = region ? Moments::of_polygon(image, 2) : Moments::of_points(image, 3);
+      const Feature<3> f = M.normalized_feature(Z_star, a_star, object_plane(cMo));
+      const Eigen::Vector3d s0 = normalised_of(image, region).s(Z_star, a_star);
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(f.s(k), s0(k), 1e-12 * std::abs(s0(2))) << k;
+
+      const auto s_of_pose = [&](const Pose& pose) -> VectorX {
+        return normalised_of(project_all(pose, oX), region).s(Z_star, a_star);
+      };
+      const MatrixX L_fd = test::numerical_interaction(s_of_pose, cMo, kH);
+      EXPECT_TRUE(rows_near(f.L, L_fd, kRel, kAbs));
+      for (int r = 0; r < 3; ++r)
+        worst = std::max(worst, (f.L.row(r) - L_fd.row(r)).cwiseAbs().maxCoeff() / L_fd.row(r).cwiseAbs().maxCoeff());
+    }
+    std::printf("[ info ] %s: worst |L - L_fd| / max|L_fd row| = %.2e\n", region ? "region" : "points", worst);
+  }
+}
+
+// The chain rule on its own: normalized_area_centroid of a given (a, xg, yg)
+// and L against central differences of a_n = Z* sqrt(a*/a), x_n = a_n xg,
+// y_n = a_n yg along each column of L (s moved to s + h L_k), tolerance 1e-8.
+TEST(ImageMoments, NormalisationIsTheChainRule) {
+  auto rng = test::seeded_rng(10);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.01, 0.5);
+  for (int trial = 0; trial < 20; ++trial) {
+    Feature<3> acg;
+    acg.s << pos(rng), 0.5 * u(rng), 0.5 * u(rng);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 6; ++c) acg.L(r, c) = u(rng);
+    const double Z_star = 0.5 + pos(rng), a_star = pos(rng);
+    const Feature<3> f = normalized_area_centroid(acg, Z_star, a_star);
+    const auto nf = [&](const Eigen::Vector3d& s) {
+      const double an = Z_star * std::sqrt(a_star / s(0));
+      return Eigen::Vector3d(an * s(1), an * s(2), an);
+    };
+    EXPECT_TRUE(test::matrices_near(f.s, nf(acg.s), 1e-15));
+    const double h = 1e-7 * acg.s(0);
+    MatrixX L_fd(3, 6);
+    for (int c = 0; c < 6; ++c) L_fd.col(c) = (nf(acg.s + h * acg.L.col(c)) - nf(acg.s - h * acg.L.col(c))) / (2 * h);
+    EXPECT_TRUE(test::matrices_near(f.L, L_fd, 1e-8 * std::max(1.0, L_fd.cwiseAbs().maxCoeff()))) << trial;
+  }
+}
+
+// The paper's decoupling: the object plane parallel to the image at depth Z,
+// and parallel at the desired view too (depth Z*, any centroid, any roll):
+// a_n = Z, and the translation block of L of (x_n, y_n, a_n) is -I3. From the
+// formula (1e-12) and from finite differences of the geometry (1e-8: rounding
+// of s ~1e-16 / h), for a region and for points, at 20 seeded configurations
+// each, with Z from 0.4 m to 1.4 m and centroids up to 0.3 off the optical axis.
+TEST(ImageMoments, NormalisedTranslationBlockIsMinusIdentityForParallelPlane) {
+  for (bool region : {true, false}) {
+    auto rng = test::seeded_rng(region ? 11 : 12);
+    std::uniform_real_distribution<double> o(-0.3, 0.3), roll(-3.0, 3.0), depth(0.4, 1.4);
+    double worst_formula = 0.0, worst_fd = 0.0;
+    for (int trial = 0; trial < 20; ++trial) {
+      SCOPED_TRACE(std::string(region ? "region" : "points") + ", trial " + std::to_string(trial));
+      const std::vector<Vector3> oX = region ? random_planar_polygon(rng, 6) : random_planar_points(rng, 6);
+      const auto parallel_view = [&](double Z) {
+        Pose cMo = Pose::Identity();
+        cMo.linear() = Eigen::AngleAxisd(roll(rng), Vector3::UnitZ()).toRotationMatrix();
+        cMo.translation() = Vector3(o(rng) * Z, o(rng) * Z, Z);
+        return cMo;
+      };
+      const double Z_star = depth(rng), Z = depth(rng);
+      const Pose cdMo = parallel_view(Z_star), cMo = parallel_view(Z);
+      const double a_star = normalised_of(project_all(cdMo, oX), region).a;
+      const Polygon image = project_all(cMo, oX);
+      const Moments M = region ? Moments::of_polygon(image, 2) : Moments::of_points(image, 3);
+      const InverseDepthPlane plane = object_plane(cMo);
+      const Feature<3> f = M.normalized_feature(Z_star, a_star, plane);
+      EXPECT_NEAR(f.s(2), Z, 1e-12 * Z);
+      EXPECT_TRUE(test::matrices_near(f.L.leftCols<3>(), -Matrix3::Identity(), 1e-12));
+      const auto s_of_pose = [&](const Pose& pose) -> VectorX {
+        return normalised_of(project_all(pose, oX), region).s(Z_star, a_star);
+      };
+      const MatrixX L_fd = test::numerical_interaction(s_of_pose, cMo, kH);
+      EXPECT_TRUE(test::matrices_near(L_fd.leftCols<3>(), -Matrix3::Identity(), 1e-8));
+      EXPECT_TRUE(rows_near(f.L, L_fd, kRel, kAbs));
+      worst_formula = std::max(worst_formula, (f.L.leftCols<3>() + Matrix3::Identity()).cwiseAbs().maxCoeff());
+      worst_fd = std::max(worst_fd, (L_fd.leftCols<3>() + Matrix3::Identity()).cwiseAbs().maxCoeff());
+    }
+    std::printf("[ info ] %s: worst |L_v + I3|: formula %.2e, finite differences %.2e\n",
+                region ? "region" : "points", worst_formula, worst_fd);
+  }
+}
+
+// The area of points, a = mu20 + mu02, for an object plane parallel to the
+// image at depth Z (any centroid): d a = 2 sum_k ((x_k - xg) dx_k + (y_k -
+// yg) dy_k) with [6.16] gives, in closed form,
+//   L_a = (0, 0, 2a/Z, 2(mu21 + mu03 + xg mu11 + yg (mu20 + 2 mu02)),
+//          -2(mu30 + mu12 + yg mu11 + xg (2 mu20 + mu02)), 0):
+// the translations as a region's m00 ([6.34]: 2a/Z along vz only), the
+// rotations wx, wy through the third-order moments, unlike [6.34]. Formula
+// against the code, 1e-13 * a.
+TEST(ImageMoments, DiscreteAreaForParallelPlaneInClosedForm) {
+  auto rng = test::seeded_rng(13);
+  std::uniform_real_distribution<double> o(-0.2, 0.2);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::vector<Vector3> oX = random_planar_points(rng, 4 + trial % 5);
+    const double Z = 0.5 + 0.05 * trial;
+    Pose cMo = Pose::Identity();
+    cMo.linear() = Eigen::AngleAxisd(0.3 * trial, Vector3::UnitZ()).toRotationMatrix();
+    cMo.translation() = Vector3(o(rng), o(rng), Z);
+    const Polygon P = project_all(cMo, oX);
+    const Normalised g = normalised_of(P, false);
+    auto mu = [&](int i, int j) {
+      double sum = 0.0;
+      for (const auto& p : P) sum += std::pow(p.x() - g.xg, i) * std::pow(p.y() - g.yg, j);
+      return sum;
+    };
+    RowVector6 expected;
+    expected << 0.0, 0.0, 2.0 * g.a / Z,
+        2.0 * (mu(2, 1) + mu(0, 3) + g.xg * mu(1, 1) + g.yg * (mu(2, 0) + 2.0 * mu(0, 2))),
+        -2.0 * (mu(3, 0) + mu(1, 2) + g.yg * mu(1, 1) + g.xg * (2.0 * mu(2, 0) + mu(0, 2))), 0.0;
+    const Moments M = Moments::of_points(P, 3);
+    EXPECT_NEAR(M.area(), g.a, 1e-14 * g.a);
+    EXPECT_TRUE(test::matrices_near(M.interaction_area(object_plane(cMo)), expected, 1e-13 * g.a)) << trial;
+  }
+}
+
+// ------------------------------------------------------------------------
 // Bad input.
 
 TEST(ImageMoments, DegeneratePolygonsThrow) {
@@ -569,6 +749,20 @@ TEST(ImageMoments, InteractionNeedsOneMoreOrder) {
   EXPECT_THROW(M2.mu(-1, 1), std::invalid_argument);
   EXPECT_THROW(Moments::of_polygon(P, 1).interaction_area_centroid(plane), std::invalid_argument);
   EXPECT_THROW(Moments::of_points(P, 1).interaction_area_centroid(plane), std::invalid_argument);
+  // The area of discrete moments, mu20 + mu02, is of order 2: its value needs
+  // order 2, its L order 3; the centroid's L needs order 2 only.
+  const Moments D2 = Moments::of_points(P, 2);
+  EXPECT_NO_THROW(D2.area());
+  EXPECT_NO_THROW(D2.interaction_centroid(plane));
+  m = invalid_argument_message([&] { D2.interaction_area(plane); });
+  EXPECT_NE(m.find("mu20 + mu02 needs moments of order 3"), std::string::npos) << m;
+  EXPECT_THROW(D2.interaction_area_centroid(plane), std::invalid_argument);
+  EXPECT_THROW(D2.normalized_feature(1.0, 0.1, plane), std::invalid_argument);
+  EXPECT_NO_THROW(Moments::of_points(P, 3).normalized_feature(1.0, 0.1, plane));
+  m = invalid_argument_message([&] { Moments::of_points(P, 1).area(); });
+  EXPECT_NE(m.find("needs order 2"), std::string::npos) << m;
+  EXPECT_NO_THROW(M2.normalized_feature(1.0, 0.1, plane));
+  EXPECT_THROW(Moments::of_polygon(P, 1).normalized_feature(1.0, 0.1, plane), std::invalid_argument);
 }
 
 TEST(ImageMoments, BadPlaneOrAreaThrows) {
@@ -586,6 +780,20 @@ TEST(ImageMoments, BadPlaneOrAreaThrows) {
                std::invalid_argument);
   EXPECT_THROW(area_centroid_interaction(0.1, 0.1, 0.1, 0.01, 0.0, 0.01, InverseDepthPlane{0.0, 0.0, 0.0}),
                std::invalid_argument);
+
+  // Normalised features: a, Z*, a* must be > 0.
+  Feature<3> acg = M.area_centroid_feature(InverseDepthPlane::fronto_parallel(1.0));
+  m = invalid_argument_message([&] { normalized_area_centroid(acg, 0.0, 0.1); });
+  EXPECT_NE(m.find("normalized_area_centroid"), std::string::npos) << m;
+  EXPECT_NE(m.find("desired depth Z*"), std::string::npos) << m;
+  m = invalid_argument_message([&] { normalized_area_centroid(acg, 1.0, -0.1); });
+  EXPECT_NE(m.find("desired area a*"), std::string::npos) << m;
+  acg.s(0) = 0.0;
+  m = invalid_argument_message([&] { normalized_area_centroid(acg, 1.0, 0.1); });
+  EXPECT_NE(m.find("area a must be finite and > 0"), std::string::npos) << m;
+  // Points all at one image position have no area.
+  m = invalid_argument_message([] { Moments::of_points(Polygon{{0.1, 0.2}, {0.1, 0.2}, {0.1, 0.2}}, 3).area(); });
+  EXPECT_NE(m.find("mu20 + mu02 of discrete moments must be > 0"), std::string::npos) << m;
 }
 
 // A fixed-size 2 x 4 vertex matrix binds without copying.

@@ -17,9 +17,14 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> FreeFlyingCamera::jacobian() const {
   return Eigen::Matrix<double, 6, Eigen::Dynamic>::Identity(6, 6);
 }
 
-void FreeFlyingCamera::apply(const Eigen::VectorXd& v, double dt) {
+bool FreeFlyingCamera::apply(const Eigen::VectorXd& v, double dt) {
   if (v.size() != 6) throw std::logic_error("FreeFlyingCamera::apply: a twist has 6 components");
-  place(wMc_ * se3_exp(Vector6(v) * dt));
+  const Vector6 xi = Vector6(v) * dt;
+  if (!xi.allFinite()) return false;
+  const Pose next = wMc_ * se3_exp(xi);
+  if (!next.matrix().allFinite()) return false;
+  place(next);
+  return true;
 }
 
 const Pose& FreeFlyingCamera::control_pose() const { return wMc_; }

@@ -3,6 +3,7 @@
 // host_services); this one creates the run's state and calls them in order.
 #include "servosim/host/simulation.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -99,6 +100,10 @@ void Simulation::Impl::make_log() {
 void Simulation::Impl::stop(const StopRequest& request) {
   auto& sum = result.summary;
   result.finished = true;
+  if (!row_kept && !row.empty()) {  // a row-limited log ends with the run's last row
+    result.log.append(row.data());
+    row_kept = true;
+  }
   sum.reason = request.reason;
   sum.converged = request.reason == "converged";
   sum.message = request.message;
@@ -111,8 +116,24 @@ void Simulation::Impl::stop(const StopRequest& request) {
       theta_u_from_rotation(wMc_star.linear().transpose() * wMc.linear()).norm() * 180.0 / M_PI;
 }
 
+void Simulation::Impl::log_row() {
+  if (stream != nullptr) stream->append(row.data());
+  row_kept = result.log.offer(row.data());
+}
+
 bool Simulation::Impl::step() {
   if (result.finished) return false;
+  try {
+    return iterate();
+  } catch (const std::bad_alloc&) {
+    stop({"internal_error", "out of memory at iteration " + std::to_string(iteration)});
+  } catch (const std::exception& e) {  // a bug of servosim's: stop cleanly, say where
+    stop({"internal_error", "internal error at iteration " + std::to_string(iteration) + ": " + e.what()});
+  }
+  return false;
+}
+
+bool Simulation::Impl::iterate() {
   const double dt = scene.timing.control_period;
   if (auto stopped = sensors.measure(iteration, time)) {
     stop(*stopped);
@@ -175,7 +196,7 @@ bool Simulation::Impl::step() {
   // --- log
   const Pose& wMc = plant.control_pose();
   const Vector3 tu = theta_u_from_rotation(wMc.linear());
-  double* row = result.log.append_row();
+  row.assign(result.log.num_columns(), kNaN);
   int c = 0;
   row[c++] = static_cast<double>(iteration);
   row[c++] = time;
@@ -193,13 +214,20 @@ bool Simulation::Impl::step() {
   row[c++] = cond;
   row[c++] = stability;
   for (int i = 0; i < sensors.k2(); ++i) row[c++] = sensors.s2()(i);
+  log_row();
 
   // --- stop checks, then the motion
   if (auto stopped = stop_rules.after_control(iteration, error_norm, v.norm(), lambda)) {
     stop(*stopped);
     return false;
   }
-  plant.apply(v, dt);
+  if (!plant.apply(v, dt)) {
+    std::ostringstream os;
+    os << "the camera's pose would not be finite after iteration " << iteration << " (|v| = " << v.norm()
+       << ", lambda = " << lambda << "): the task diverged";
+    stop({"diverged", os.str()});
+    return false;
+  }
   world.step(dt);
   v_applied = v;
   ++iteration;
@@ -220,9 +248,14 @@ Simulation::~Simulation() = default;
 
 bool Simulation::step() { return impl_->step(); }
 
-const RunResult& Simulation::run(const std::function<void(const RunResult&)>& progress) {
+const RunResult& Simulation::run(const std::function<void(const RunResult&)>& progress,
+                                 const std::atomic<int>* interrupt) {
   auto last = std::chrono::steady_clock::now();
   while (impl_->step()) {
+    if (interrupt != nullptr && interrupt->load(std::memory_order_relaxed) != 0) {
+      interrupt_now("interrupted by signal " + std::to_string(interrupt->load()));
+      break;
+    }
     if (progress && (impl_->iteration & 63) == 0) {
       const auto now = std::chrono::steady_clock::now();
       if (now - last > std::chrono::milliseconds(200)) {
@@ -232,6 +265,16 @@ const RunResult& Simulation::run(const std::function<void(const RunResult&)>& pr
     }
   }
   return impl_->result;
+}
+
+void Simulation::interrupt_now(const std::string& message) {
+  if (impl_->result.finished) return;
+  impl_->stop({"interrupted", message + " after " + std::to_string(impl_->iteration) + " iterations"});
+}
+
+void Simulation::stream_rows_to(output::LogStream* stream, std::size_t keep_rows) {
+  impl_->stream = stream;
+  impl_->result.log.set_row_limit(keep_rows);
 }
 
 const RunResult& Simulation::result() const { return impl_->result; }

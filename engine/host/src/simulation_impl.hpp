@@ -12,6 +12,7 @@
 #include "servosim/host/simulation.hpp"
 #include "servosim/host/stop_rules.hpp"
 #include "servosim/host/diagnostics.hpp"
+#include "servosim/output/file_io.hpp"
 #include "servosim/world/world.hpp"
 
 namespace servosim::host {
@@ -33,6 +34,9 @@ struct Simulation::Impl {
   Vector6 v = Vector6::Zero();
   Vector6 v_applied = Vector6::Zero();
   int64_t iteration = 0;
+  std::vector<double> row;  // the iteration's log row
+  bool row_kept = true;     // the last row is in result.log (a row-limited log keeps some only)
+  output::LogStream* stream = nullptr;
 
   explicit Impl(std::shared_ptr<const Model> m);
   ServiceWorld make_services();
@@ -40,6 +44,8 @@ struct Simulation::Impl {
   void make_log();
   void stop(const StopRequest& request);
   bool step();
+  bool iterate();  // step()'s work; step() turns an exception into a stop
+  void log_row();
 };
 
 }  // namespace servosim::host

@@ -1,5 +1,7 @@
 #include "servosim/output/run_log.hpp"
 
+#include "servosim/output/file_io.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -70,6 +72,34 @@ void RunLog::throw_no_columns() { throw std::logic_error("RunLog: append_row() o
 void RunLog::append(const double* values) {
   double* row = append_row();
   std::copy(values, values + columns_.size(), row);
+}
+
+void RunLog::set_row_limit(std::size_t max_rows) {
+  if (max_rows == 1) throw std::invalid_argument("RunLog: a row limit must be 0 (none) or at least 2");
+  max_rows_ = max_rows;
+}
+
+bool RunLog::offer(const double* values) {
+  const std::size_t index = offered_++;
+  if (max_rows_ == 0) {
+    append(values);
+    return true;
+  }
+  if (index % stride_ != 0) return false;
+  if (rows_ == max_rows_) {  // full: keep every other row, take every 2 stride-th from now on
+    const std::size_t n = columns_.size();
+    std::size_t kept = 0;
+    for (std::size_t r = 0; r < rows_; r += 2, ++kept)
+      std::copy(values_.begin() + static_cast<std::ptrdiff_t>(r * n),
+                values_.begin() + static_cast<std::ptrdiff_t>((r + 1) * n),
+                values_.begin() + static_cast<std::ptrdiff_t>(kept * n));
+    rows_ = kept;
+    values_.resize(kept * n);
+    stride_ *= 2;
+    if (index % stride_ != 0) return false;
+  }
+  append(values);
+  return true;
 }
 
 void RunLog::append(const std::vector<double>& values) {
@@ -159,14 +189,9 @@ std::string RunLog::to_csv() const {
 }
 
 void RunLog::write_csv(const std::string& path) const {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw std::runtime_error("write_csv: cannot open '" + path + "' for writing: " + std::strerror(errno));
-  int err = 0;
-  emit_csv(1 << 20, [&](const std::string& part) {
-    if (err == 0 && std::fwrite(part.data(), 1, part.size(), f) != part.size()) err = errno ? errno : EIO;
-  });
-  if (std::fclose(f) != 0 && err == 0) err = errno ? errno : EIO;
-  if (err != 0) throw std::runtime_error("write_csv: cannot write '" + path + "': " + std::strerror(err));
+  AtomicFile f(path);
+  emit_csv(1 << 20, [&](const std::string& part) { f.write(part); });
+  f.commit();
 }
 
 // ---------------------------------------------------------------- reading --
@@ -240,14 +265,25 @@ RunLog parse_csv(std::string_view text, const std::vector<std::string>& integer_
   std::vector<double> row(columns.size());
   while (next_line(line)) {
     if (line.empty() && pos >= text.size()) break;  // a final blank line
+    // A last line without its newline that does not parse was cut by a run
+    // killed while writing (LogStream): the rows before it are the log.
+    const bool cut = pos > text.size();
     const auto cells = split_line(line);
-    if (cells.size() != columns.size())
+    if (cells.size() != columns.size()) {
+      if (cut) break;
       csv_error(source, line_no,
                 "expected " + std::to_string(columns.size()) + " cells, found " + std::to_string(cells.size()));
-    for (std::size_t c = 0; c < cells.size(); ++c)
-      if (!parse_number(cells[c], row[c]))
-        csv_error(source, line_no, "column '" + columns[c].name + "': '" + std::string(cells[c]) +
-                                       "' is not a number");
+    }
+    bool ok = true;
+    for (std::size_t c = 0; c < cells.size() && ok; ++c) {
+      if (parse_number(cells[c], row[c])) continue;
+      if (cut) {
+        ok = false;
+        break;
+      }
+      csv_error(source, line_no, "column '" + columns[c].name + "': '" + std::string(cells[c]) + "' is not a number");
+    }
+    if (!ok) break;
     log.append(row.data());
   }
   return log;

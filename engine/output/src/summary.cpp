@@ -1,5 +1,7 @@
 #include "servosim/output/summary.hpp"
 
+#include "servosim/output/file_io.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -102,14 +104,7 @@ std::string summary_to_json(const Summary& s) {
 }
 
 void write_summary_json(const Summary& summary, const std::string& path) {
-  const std::string text = summary_to_json(summary);
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f)
-    throw std::runtime_error("write_summary_json: cannot open '" + path + "' for writing: " + std::strerror(errno));
-  const std::size_t written = std::fwrite(text.data(), 1, text.size(), f);
-  const int err = written == text.size() ? 0 : errno;
-  if (std::fclose(f) != 0 || err != 0)
-    throw std::runtime_error("write_summary_json: cannot write '" + path + "': " + std::strerror(err ? err : errno));
+  write_file_atomically(path, summary_to_json(summary));
 }
 
 Summary parse_summary_json(const std::string& text, const std::string& source) {

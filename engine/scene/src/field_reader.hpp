@@ -54,14 +54,34 @@ const std::vector<YamlNode>& read_list(const YamlNode& node, const std::string& 
 std::string read_string(const YamlNode& node, const std::string& path);
 // A name of a body, target, camera or sensor: [A-Za-z0-9_][A-Za-z0-9_.-]*.
 std::string read_name(const YamlNode& node, const std::string& path);
-double read_number(const YamlNode& node, const std::string& path);  // finite
-double read_positive(const YamlNode& node, const std::string& path);  // finite, > 0
+// Numbers are finite and in the doubles' normal range (0 included): a value
+// that overflows or underflows when parsed is refused as out of range.
+double read_number(const YamlNode& node, const std::string& path);
+double read_positive(const YamlNode& node, const std::string& path);  // > 0
+// In [low, high]; `unit` follows the range in the message ("m", "deg", "").
+double read_number_in(const YamlNode& node, const std::string& path, double low, double high, const std::string& unit);
+// > 0 (refused as "expected a number > 0" otherwise), then in [low, high].
+double read_positive_in(const YamlNode& node, const std::string& path, double low, double high,
+                        const std::string& unit);
 long read_integer(const YamlNode& node, const std::string& path, long min, long max);
 bool read_bool(const YamlNode& node, const std::string& path);
 Vector3 read_vector3(const YamlNode& node, const std::string& path);
+// Each component in [-bound, bound].
+Vector3 read_vector3_in(const YamlNode& node, const std::string& path, double bound, const std::string& unit);
+
+// A bound as messages write it: 1e6, 0.04, 174.533.
+std::string format_bound(double value);
 
 // Parsing only, no throw: a plain scalar as a double (YAML's .inf / .nan
-// spellings included; non-finite values come back as such).
+// spellings included; non-finite values come back as such). A number out of
+// the doubles' normal range comes back as OutOfRange.
+struct ParsedNumber {
+  enum class Status { Number, NotANumber, OutOfRange };
+  Status status = Status::NotANumber;
+  double value = 0.0;
+};
+ParsedNumber parse_number_text(const YamlNode& node);
+// Number or OutOfRange: the text is a number (whether it fits or not).
 std::optional<double> parse_number(const YamlNode& node);
 
 }  // namespace servosim::scene::detail

@@ -2,10 +2,13 @@
 
 #include <cmath>
 
+#include "echo.hpp"
+
 namespace servosim::scene {
 
 std::string SourceMark::str() const {
-  std::string out = file.empty() ? std::string("<scene>") : file;
+  // A path is shown whole (it is what a user looks for), escaped only.
+  std::string out = file.empty() ? std::string("<scene>") : detail::printable(file, std::string::npos);
   if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
   return out;
 }

@@ -5,14 +5,16 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
 #include <system_error>
 
+#include "echo.hpp"
 #include "field_reader.hpp"
+#include "scene_file.hpp"
 #include "servosim/math/se3.hpp"
+#include "servosim/scene/limits.hpp"
 #include "servosim/scene/pose_spec.hpp"
 #include "yaml_tree.hpp"
 
@@ -24,6 +26,13 @@ namespace fs = std::filesystem;
 using detail::child_path;
 using detail::describe;
 using detail::fail;
+using detail::format_bound;
+using detail::kEchoPathChars;
+using detail::printable;
+using detail::echoed;
+using detail::read_number_in;
+using detail::read_positive_in;
+using detail::read_vector3_in;
 using detail::fail_expected;
 using detail::index_path;
 using detail::MapView;
@@ -61,7 +70,7 @@ class NameSet {
   explicit NameSet(std::string what) : what_(std::move(what)) {}
   void add(const std::string& name, const YamlNode& node, const std::string& path) {
     const auto [where, inserted] = seen_.emplace(name, node.mark);
-    if (!inserted) fail(node.mark, path, "duplicate " + what_ + " name '" + name + "' (first at " + where->second.str() + ")");
+    if (!inserted) fail(node.mark, path, "duplicate " + what_ + " name " + echoed(name) + " (first at " + where->second.str() + ")");
   }
 
  private:
@@ -74,7 +83,15 @@ void require_known(const std::string& name, const std::vector<std::string>& name
                    const std::string& path, const std::string& what) {
   if (std::find(names.begin(), names.end(), name) != names.end()) return;
   const std::string hint = names.empty() ? "the scene has none" : detail::suggest_key(name, names);
-  fail(node.mark, path, "'" + name + "' names no " + what + "; " + hint);
+  fail(node.mark, path, echoed(name) + " names no " + what + "; " + hint);
+}
+
+// A length (> 0) and a point, within the range a scene may mean (limits.hpp).
+double read_length(const YamlNode& node, const std::string& path) {
+  return read_positive_in(node, path, 0.0, limits::kMaxLength, "m");
+}
+Vector3 read_point(const YamlNode& node, const std::string& path) {
+  return read_vector3_in(node, path, limits::kMaxLength, "m");
 }
 
 // ---- poses ------------------------------------------------------------------
@@ -84,7 +101,8 @@ Pose read_pose(const YamlNode& node, const std::string& path) {
   for (const RotationKey& k : rotation_keys()) allowed.push_back(k.key);
   const MapView map(node, path, allowed);
   PoseSpec spec;
-  if (const YamlNode* t = map.find("translation")) spec.translation = read_vector3(*t, map.path_of("translation"));
+  if (const YamlNode* t = map.find("translation"))
+    spec.translation = read_vector3_in(*t, map.path_of("translation"), limits::kMaxLength, "m");
   const YamlEntry* rotation = nullptr;
   for (const YamlEntry& entry : node.entries) {
     if (entry.key == "translation") continue;
@@ -97,7 +115,9 @@ Pose read_pose(const YamlNode& node, const std::string& path) {
     const RotationKey key = *find_rotation_key(rotation->key);  // MapView admitted only these
     spec.form = key.form;
     spec.unit = key.unit;
-    spec.angles = read_vector3(rotation->value, map.path_of(rotation->key));
+    const bool degrees = key.unit == AngleUnit::Degrees;
+    spec.angles = read_vector3_in(rotation->value, map.path_of(rotation->key),
+                                  degrees ? limits::kMaxAngleDeg : limits::kMaxAngleRad, degrees ? "deg" : "rad");
   }
   return pose_from_spec(spec);
 }
@@ -119,34 +139,42 @@ Shape read_shape(const YamlNode& node, const std::string& path) {
     if (std::abs(shape.normal.norm() - 1.0) > 1e-6)
       fail(normal.mark, map.path_of("normal"),
            "expected a unit vector, got one of norm " + format_number(shape.normal.norm()));
-    if (const YamlNode* offset = map.find("offset")) shape.offset = read_number(*offset, map.path_of("offset"));
+    if (const YamlNode* offset = map.find("offset"))
+      shape.offset = read_number_in(*offset, map.path_of("offset"), -limits::kMaxLength, limits::kMaxLength, "m");
   } else if (type == "box") {
     const MapView map(node, path, {"type", "size"});
     shape.type = Shape::Type::Box;
     const YamlNode& size = map.require("size");
     shape.size = read_vector3(size, map.path_of("size"));
     for (std::size_t i = 0; i < 3; ++i)
-      if (!(shape.size[static_cast<Eigen::Index>(i)] > 0.0))
-        fail_expected(size.items[i], index_path(map.path_of("size"), i), "a number > 0");
+      read_positive_in(size.items[i], index_path(map.path_of("size"), i), 0.0, limits::kMaxLength, "m");
   } else if (type == "sphere") {
     const MapView map(node, path, {"type", "radius"});
     shape.type = Shape::Type::Sphere;
-    shape.radius = read_positive(map.require("radius"), map.path_of("radius"));
+    shape.radius = read_length(map.require("radius"), map.path_of("radius"));
   } else if (type == "cylinder") {
     const MapView map(node, path, {"type", "radius", "height"});
     shape.type = Shape::Type::Cylinder;
-    shape.radius = read_positive(map.require("radius"), map.path_of("radius"));
-    shape.height = read_positive(map.require("height"), map.path_of("height"));
+    shape.radius = read_length(map.require("radius"), map.path_of("radius"));
+    shape.height = read_length(map.require("height"), map.path_of("height"));
   } else if (type == "mesh") {
     const MapView map(node, path, {"type", "file", "scale"});
     shape.type = Shape::Type::Mesh;
     const YamlNode& file = map.require("file");
     const std::string written = read_string(file, map.path_of("file"));
+    if (const auto problem = detail::path_problem(written))
+      fail(file.mark, map.path_of("file"), "expected a file name, got " + echoed(written) + ": " + *problem);
     shape.mesh_file = resolve_path(file, written);
-    std::error_code ec;
-    if (!fs::is_regular_file(shape.mesh_file, ec))
-      fail(file.mark, map.path_of("file"), "no mesh file '" + written + "' (looked for " + shape.mesh_file + ")");
-    if (const YamlNode* scale = map.find("scale")) shape.scale = read_positive(*scale, map.path_of("scale"));
+    const detail::FileCheck check = detail::check_regular_file(shape.mesh_file, limits::kMaxMeshFileBytes, "a mesh file");
+    if (check.problem == "no such file")
+      fail(file.mark, map.path_of("file"),
+           "no mesh file " + echoed(written, kEchoPathChars) + " (looked for " + printable(shape.mesh_file, kEchoPathChars) + ")");
+    if (!check.problem.empty())
+      fail(file.mark, map.path_of("file"),
+           "cannot read mesh file " + echoed(written, kEchoPathChars) + " (looked for " +
+               printable(shape.mesh_file, kEchoPathChars) + "): " + check.problem);
+    if (const YamlNode* scale = map.find("scale"))
+      shape.scale = read_positive_in(*scale, map.path_of("scale"), 0.0, limits::kMaxMeshScale, "");
   } else {
     fail_expected(type_entry->value, type_path, "one of 'plane', 'box', 'sphere', 'cylinder', 'mesh'");
   }
@@ -164,8 +192,10 @@ Body read_body(const YamlNode& node, const std::string& path) {
   if (const YamlNode* shape = map.find("shape")) body.shape = read_shape(*shape, map.path_of("shape"));
   if (const YamlNode* motion = map.find("motion")) {
     const MapView m(*motion, map.path_of("motion"), {"linear", "angular"});
-    if (const YamlNode* v = m.find("linear")) body.linear_velocity = read_vector3(*v, m.path_of("linear"));
-    if (const YamlNode* w = m.find("angular")) body.angular_velocity = read_vector3(*w, m.path_of("angular"));
+    if (const YamlNode* v = m.find("linear"))
+      body.linear_velocity = read_vector3_in(*v, m.path_of("linear"), limits::kMaxLinearSpeed, "m/s");
+    if (const YamlNode* w = m.find("angular"))
+      body.angular_velocity = read_vector3_in(*w, m.path_of("angular"), limits::kMaxAngularSpeed, "rad/s");
   }
   return body;
 }
@@ -224,7 +254,7 @@ Target read_target(const YamlNode& node, const std::string& path, const std::vec
     target.kind = Target::Kind::Points;
     const auto& items = read_list(value, gpath, "a list of points [[x, y, z], ...]");
     if (items.empty()) fail_expected(value, gpath, "at least one point");
-    for (std::size_t i = 0; i < items.size(); ++i) target.points.push_back(read_vector3(items[i], index_path(gpath, i)));
+    for (std::size_t i = 0; i < items.size(); ++i) target.points.push_back(read_point(items[i], index_path(gpath, i)));
   } else if (geometry->key == "segments") {
     target.kind = Target::Kind::Segments;
     const auto& items = read_list(value, gpath, "a list of segments [[[x, y, z], [x, y, z]], ...]");
@@ -234,8 +264,8 @@ Target read_target(const YamlNode& node, const std::string& path, const std::vec
       const auto& ends = read_list(items[i], spath, "a segment [[x, y, z], [x, y, z]]");
       if (ends.size() != 2)
         fail(items[i].mark, spath, "expected a segment of 2 end points, got " + std::to_string(ends.size()));
-      const Vector3 a = read_vector3(ends[0], index_path(spath, 0));
-      const Vector3 b = read_vector3(ends[1], index_path(spath, 1));
+      const Vector3 a = read_point(ends[0], index_path(spath, 0));
+      const Vector3 b = read_point(ends[1], index_path(spath, 1));
       if (a == b) fail(items[i].mark, spath, "expected two distinct end points, got the same point twice");
       target.points.push_back(a);
       target.points.push_back(b);
@@ -245,13 +275,13 @@ Target read_target(const YamlNode& node, const std::string& path, const std::vec
     const auto& items = read_list(value, gpath, "a list of vertices [[x, y, z], ...]");
     if (items.size() < 3)
       fail(value.mark, gpath, "expected at least 3 vertices, got " + std::to_string(items.size()));
-    for (std::size_t i = 0; i < items.size(); ++i) target.points.push_back(read_vector3(items[i], index_path(gpath, i)));
+    for (std::size_t i = 0; i < items.size(); ++i) target.points.push_back(read_point(items[i], index_path(gpath, i)));
     check_polygon(value, target.points, gpath);
   } else {  // sphere
     target.kind = Target::Kind::Sphere;
     const MapView sphere(value, gpath, {"center", "radius"});
-    target.points.push_back(read_vector3(sphere.require("center"), sphere.path_of("center")));
-    target.radius = read_positive(sphere.require("radius"), sphere.path_of("radius"));
+    target.points.push_back(read_point(sphere.require("center"), sphere.path_of("center")));
+    target.radius = read_length(sphere.require("radius"), sphere.path_of("radius"));
   }
   return target;
 }
@@ -267,10 +297,16 @@ CameraIntrinsics read_intrinsics(const YamlNode& node, const std::string& path, 
   const auto value = [&](const std::string& key) -> const YamlNode* {
     return defaults != nullptr ? map.find(key) : &map.require(key);
   };
-  if (const YamlNode* v = value("fx")) k.fx = read_positive(*v, map.path_of("fx"));
-  if (const YamlNode* v = value("fy")) k.fy = read_positive(*v, map.path_of("fy"));
-  if (const YamlNode* v = value("cx")) k.cx = read_number(*v, map.path_of("cx"));
-  if (const YamlNode* v = value("cy")) k.cy = read_number(*v, map.path_of("cy"));
+  const auto focal = [&](const YamlNode& v, const std::string& key) {
+    return read_positive_in(v, map.path_of(key), 0.0, limits::kMaxFocalPixels, "px");
+  };
+  const auto principal = [&](const YamlNode& v, const std::string& key) {
+    return read_number_in(v, map.path_of(key), -limits::kMaxPrincipalPixels, limits::kMaxPrincipalPixels, "px");
+  };
+  if (const YamlNode* v = value("fx")) k.fx = focal(*v, "fx");
+  if (const YamlNode* v = value("fy")) k.fy = focal(*v, "fy");
+  if (const YamlNode* v = value("cx")) k.cx = principal(*v, "cx");
+  if (const YamlNode* v = value("cy")) k.cy = principal(*v, "cy");
   if (const YamlNode* v = value("width")) k.width = static_cast<int>(read_integer(*v, map.path_of("width"), 1, kMaxImageSide));
   if (const YamlNode* v = value("height")) k.height = static_cast<int>(read_integer(*v, map.path_of("height"), 1, kMaxImageSide));
   return k;
@@ -307,8 +343,8 @@ void read_mount(Camera& camera, const MapView& map, std::size_t index, const std
     if (b.name != camera.mount) continue;
     if (!b.linear_velocity.isZero(0.0) || !b.angular_velocity.isZero(0.0))
       fail(body.mark, mount.path_of("body"),
-           "expected a body without motion: cameras mounted on moving bodies are not supported yet, and body '" +
-               b.name + "' has a scripted motion");
+           "expected a body without motion: cameras mounted on moving bodies are not supported yet, and body " +
+               echoed(b.name) + " has a scripted motion");
     camera.wMc_initial = camera.wMc_desired = b.wMb * camera.bMc;
   }
 }
@@ -339,7 +375,7 @@ Camera read_camera(const YamlNode& node, const std::string& path, std::size_t in
     require_known(camera.relative_to, body_names, *relative, map.path_of("relative_to"), "body");
     for (const Body& body : bodies)
       if (body.name == camera.relative_to) wMo = body.wMb;
-    origin = "body '" + camera.relative_to + "'";
+    origin = "body " + echoed(camera.relative_to);
   }
 
   for (const std::string which : {"initial", "desired"}) {
@@ -505,6 +541,30 @@ Gain read_gain(const YamlNode& node, const std::string& path) {
   return gain;
 }
 
+// The largest gain times the control period, below kMaxGainTimesPeriod: the
+// gain and the period may come from two files, the mark is the gain's.
+void check_gain_against_period(const YamlNode& controller, const Gain& gain, const Timing& timing) {
+  const YamlEntry* gain_entry = controller.find("gain");
+  if (gain_entry == nullptr) return;
+  const YamlNode* where = &gain_entry->value;
+  std::string path = "controller.gain";
+  std::string name = "lambda";
+  if (gain.adaptive) {
+    const YamlNode& adaptive = where->find("adaptive")->value;  // read_gain required both
+    where = &adaptive.find("l0")->value;
+    path += ".adaptive.l0";
+    name = "l0 = lambda(0)";
+  }
+  const double lambda = gain.adaptive ? gain.l0 : gain.constant;
+  const double product = lambda * timing.control_period;
+  if (product < limits::kMaxGainTimesPeriod) return;
+  fail(where->mark, path,
+       "expected " + name + " * control_period < " + format_bound(limits::kMaxGainTimesPeriod) +
+           " (beyond it the discrete loop e(k+1) = (1 - lambda dt) e(k) cannot converge, even with C L = I), got " +
+           name + " = " + format_number(lambda) + " and control_period = " + format_number(timing.control_period) +
+           " s (product " + format_number(product) + ")");
+}
+
 Controller read_controller(const YamlNode& node, const std::string& path) {
   const MapView map(node, path, {"plugin", "params", "gain"});
   Controller controller;
@@ -524,8 +584,12 @@ Timing read_timing(const YamlNode& node, const std::string& path) {
   Timing timing;
   const YamlNode* control = map.find("control_period");
   const YamlNode* physics = map.find("physics_step");
-  if (control != nullptr) timing.control_period = read_positive(*control, map.path_of("control_period"));
-  if (physics != nullptr) timing.physics_step = read_positive(*physics, map.path_of("physics_step"));
+  if (control != nullptr)
+    timing.control_period = read_positive_in(*control, map.path_of("control_period"), limits::kMinPeriod,
+                                             limits::kMaxControlPeriod, "s");
+  if (physics != nullptr)
+    timing.physics_step = read_positive_in(*physics, map.path_of("physics_step"), limits::kMinPeriod,
+                                           limits::kMaxControlPeriod, "s");
   const double ratio = timing.control_period / timing.physics_step;
   const double steps = std::round(ratio);
   if (!(steps >= 1.0) || std::abs(ratio - steps) > 1e-9 * ratio || steps > static_cast<double>(std::numeric_limits<long>::max())) {
@@ -546,8 +610,9 @@ Stop read_stop(const YamlNode& node, const std::string& path) {
     stop.at_convergence = read_bool(*v, map.path_of("at_convergence"));
   if (const YamlNode* v = map.find("error_norm")) stop.error_norm = read_positive(*v, map.path_of("error_norm"));
   if (const YamlNode* v = map.find("max_iterations"))
-    stop.max_iterations = read_integer(*v, map.path_of("max_iterations"), 1, std::numeric_limits<long>::max());
-  if (const YamlNode* v = map.find("max_time")) stop.max_time = read_positive(*v, map.path_of("max_time"));
+    stop.max_iterations = read_integer(*v, map.path_of("max_iterations"), 1, limits::kMaxIterations);
+  if (const YamlNode* v = map.find("max_time"))
+    stop.max_time = read_positive_in(*v, map.path_of("max_time"), 0.0, limits::kMaxTime, "s");
   return stop;
 }
 
@@ -636,10 +701,18 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
       scene.sensors.push_back(read_sensor(items[i], path, camera_names, frame_names));
       names.add(scene.sensors.back().name, items[i].find("name")->value, child_path(path, "name"));
     }
+    const bool primary = std::any_of(scene.sensors.begin(), scene.sensors.end(),
+                                     [](const Sensor& s) { return s.role == Sensor::Role::Primary; });
+    if (!primary)
+      fail(sensors->mark, "sensors",
+           "expected at least one primary sensor (role: primary, the default), got secondary ones only: nothing to "
+           "regulate");
   }
 
   if (const YamlNode* controller = map.find("controller")) scene.controller = read_controller(*controller, "controller");
   if (const YamlNode* timing = map.find("timing")) scene.timing = read_timing(*timing, "timing");
+  if (const YamlNode* controller = map.find("controller"))
+    check_gain_against_period(*controller, scene.controller.gain, scene.timing);
   if (const YamlNode* stop = map.find("stop")) scene.stop = read_stop(*stop, "stop");
   if (const YamlNode* output = map.find("output")) scene.output = read_output(*output, "output");
 
@@ -648,9 +721,12 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string path = index_path("plugin_path", i);
       const std::string written = read_string(items[i], path);
+      if (const auto problem = detail::path_problem(written))
+        fail(items[i].mark, path, "expected a directory name, got " + echoed(written) + ": " + *problem);
       const std::string dir = resolve_path(items[i], written);
       if (!fs::is_directory(dir, ec))
-        fail(items[i].mark, path, "no directory '" + written + "' (looked for " + dir + ")");
+        fail(items[i].mark, path,
+             "no directory " + echoed(written, kEchoPathChars) + " (looked for " + printable(dir, kEchoPathChars) + ")");
       scene.plugin_path.push_back(dir);
     }
   }
@@ -662,17 +738,23 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
 }  // namespace
 
 Scene load_scene_from_string(const std::string& yaml, const std::string& virtual_path) {
-  return build_scene(detail::load_tree(yaml, virtual_path), virtual_path);
+  detail::IncludeOrigins origins;
+  const YamlNode root = detail::load_tree(yaml, virtual_path, &origins);
+  try {
+    return build_scene(root, virtual_path);
+  } catch (const SceneError& e) {
+    // A value from an included file: name the include entries that brought it.
+    const auto found = origins.find(e.mark().file);
+    if (!e.included_from().empty() || found == origins.end()) throw;
+    throw SceneError(e.mark(), e.key(), e.detail(), found->second);
+  }
 }
 
 Scene load_scene(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw SceneError(SourceMark{path, 0, 0}, "", "cannot read the scene file: no such file");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  if (!in.good() && !in.eof()) throw SceneError(SourceMark{path, 0, 0}, "", "cannot read the scene file");
-  return load_scene_from_string(contents.str(), path);
+  const detail::FileRead read = detail::read_regular_file(path, limits::kMaxSceneFileBytes, "a scene file");
+  if (!read.problem.empty())
+    throw SceneError(SourceMark{path, 0, 0}, "", "cannot read the scene file: " + read.problem);
+  return load_scene_from_string(read.contents, path);
 }
 
 }  // namespace servosim::scene

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <type_traits>
 
 #include "servosim/math/check.hpp"
@@ -177,6 +178,53 @@ InteractionMatrix<3> area_centroid_interaction(double a, double xg, double yg, d
   return L;
 }
 
+Feature<3> normalized_area_centroid(const Feature<3>& area_centroid, double Z_star, double a_star) {
+  constexpr const char* who = "normalized_area_centroid";
+  const double a = area_centroid.s(0), xg = area_centroid.s(1), yg = area_centroid.s(2);
+  require(a > 0.0 && std::isfinite(a), who, "area a must be finite and > 0", a);
+  require(Z_star > 0.0 && std::isfinite(Z_star), who, "desired depth Z* must be finite and > 0", Z_star);
+  require(a_star > 0.0 && std::isfinite(a_star), who, "desired area a* must be finite and > 0", a_star);
+  require_finite(xg, who, "xg");
+  require_finite(yg, who, "yg");
+  require_finite(area_centroid.L, who, "L of (a, xg, yg)");
+  // Tahri & Chaumette 2005: a_n = Z* sqrt(a*/a), x_n = a_n xg, y_n = a_n yg;
+  // their L by the chain rule.
+  const double an = Z_star * std::sqrt(a_star / a);
+  Feature<3> f;
+  f.s << an * xg, an * yg, an;
+  f.L.row(2) = (-0.5 * an / a) * area_centroid.L.row(0);
+  f.L.row(0) = an * area_centroid.L.row(1) + xg * f.L.row(2);
+  f.L.row(1) = an * area_centroid.L.row(2) + yg * f.L.row(2);
+  return f;
+}
+
+Feature<2> third_order_invariants(const Eigen::Vector4d& mu3, const Eigen::Matrix<double, 4, 6>& L_mu3) {
+  constexpr const char* who = "third_order_invariants";
+  require_finite(mu3, who, "third-order centred moment");
+  require_finite(L_mu3, who, "L of a third-order centred moment");
+  using Complex = std::complex<double>;
+  const double mu30 = mu3(0), mu21 = mu3(1), mu12 = mu3(2), mu03 = mu3(3);
+  const Complex c21(mu30 + mu12, mu21 + mu03), c30(mu30 - 3.0 * mu12, 3.0 * mu21 - mu03);
+  const double n21 = std::norm(c21);  // |c21|^2
+  require(n21 > 0.0, who, "c21 = (mu30 + mu12) + i (mu21 + mu03) must not be 0; |c21|", std::sqrt(n21));
+  // q = c30 w, w = conj(c21)^3 / |c21|^4, and dq by the chain rule.
+  const Complex cc = std::conj(c21);
+  const Complex w = cc * cc * cc / (n21 * n21);
+  const Complex q = c30 * w;
+  Feature<2> f;
+  f.s << q.real(), q.imag();
+  for (int k = 0; k < 6; ++k) {
+    const Complex dc21(L_mu3(0, k) + L_mu3(2, k), L_mu3(1, k) + L_mu3(3, k));
+    const Complex dc30(L_mu3(0, k) - 3.0 * L_mu3(2, k), 3.0 * L_mu3(1, k) - L_mu3(3, k));
+    const double dn21 = 2.0 * (cc * dc21).real();  // d |c21|^2
+    const Complex dw = 3.0 * cc * cc * std::conj(dc21) / (n21 * n21) - 2.0 * w * dn21 / n21;
+    const Complex dq = w * dc30 + c30 * dw;
+    f.L(0, k) = dq.real();
+    f.L(1, k) = dq.imag();
+  }
+  return f;
+}
+
 // ---------------------------------------------------------------- building
 
 Moments Moments::of_polygon(const Eigen::Ref<const Eigen::Matrix2Xd>& vertices, int order) {
@@ -266,6 +314,16 @@ double Moments::mu(int i, int j) const {
 double Moments::n(int i, int j) const {
   require_index(i, j, "moment indices i, j must be >= 0");
   return mu_[index(i, j)] / m_[0];  // [6.35]
+}
+
+double Moments::area() const {
+  if (kind_ == MomentKind::Region) return m_[0];
+  // Tahri & Chaumette 2005: the area of a discrete object is mu20 + mu02.
+  require(order_ >= 2, kWho, "the area mu20 + mu02 of discrete moments needs order 2, the container's order", order_);
+  const double a = mu_[index(2, 0)] + mu_[index(0, 2)];
+  require(a > 0.0, kWho, "the area mu20 + mu02 of discrete moments must be > 0 (all points at one image position)",
+          a);
+  return a;
 }
 
 double Moments::orientation_delta() const {
@@ -375,17 +433,45 @@ RowVector6 Moments::interaction_mu(int i, int j, const InverseDepthPlane& plane)
   return interaction_mu_unchecked(i, j, plane);
 }
 
-InteractionMatrix<3> Moments::interaction_area_centroid(const InverseDepthPlane& plane) const {
-  require_interaction(1, plane,
-                      "the interaction matrix of (a, xg, yg) needs moments of order 2; the container's order");
+RowVector6 Moments::interaction_area(const InverseDepthPlane& plane) const {
+  if (kind_ == MomentKind::Region) {
+    require_interaction(1, plane, "the interaction matrix of a needs moments of order 2; the container's order");
+    return area_centroid_interaction(m_[0], xg_, yg_, mu_[index(2, 0)] / m_[0], mu_[index(1, 1)] / m_[0],
+                                     mu_[index(0, 2)] / m_[0], plane)
+        .row(0);  // [6.34]
+  }
+  require_interaction(2, plane,
+                      "the interaction matrix of the discrete area mu20 + mu02 needs moments of order 3; the "
+                      "container's order");
+  area();  // > 0
+  // Tahri & Chaumette 2005: a = mu20 + mu02, L by the chain rule of [6.37].
+  return interaction_mu_unchecked(2, 0, plane) + interaction_mu_unchecked(0, 2, plane);
+}
+
+InteractionMatrix<2> Moments::interaction_centroid(const InverseDepthPlane& plane) const {
+  require_interaction(1, plane, "the interaction matrix of (xg, yg) needs moments of order 2; the container's order");
   const double a = m_[0];
   if (kind_ == MomentKind::Region)
     return area_centroid_interaction(a, xg_, yg_, mu_[index(2, 0)] / a, mu_[index(1, 1)] / a,
+                                     mu_[index(0, 2)] / a, plane)
+        .bottomRows<2>();  // [6.34]
+  InteractionMatrix<2> L;
+  L.row(0) = interaction_m_unchecked(1, 0, plane) / a;  // xg = m10 / N, N constant
+  L.row(1) = interaction_m_unchecked(0, 1, plane) / a;
+  return L;
+}
+
+InteractionMatrix<3> Moments::interaction_area_centroid(const InverseDepthPlane& plane) const {
+  if (kind_ == MomentKind::Region) {
+    require_interaction(1, plane,
+                        "the interaction matrix of (a, xg, yg) needs moments of order 2; the container's order");
+    const double a = m_[0];
+    return area_centroid_interaction(a, xg_, yg_, mu_[index(2, 0)] / a, mu_[index(1, 1)] / a,
                                      mu_[index(0, 2)] / a, plane);  // [6.34]
+  }
   InteractionMatrix<3> L;
-  L.row(0).setZero();  // a = N does not change
-  L.row(1) = interaction_m_unchecked(1, 0, plane) / a;
-  L.row(2) = interaction_m_unchecked(0, 1, plane) / a;
+  L.row(0) = interaction_area(plane);
+  L.bottomRows<2>() = interaction_centroid(plane);
   return L;
 }
 
@@ -423,8 +509,32 @@ RowVector6 Moments::interaction_orientation(const InverseDepthPlane& plane) cons
 Feature<3> Moments::area_centroid_feature(const InverseDepthPlane& plane) const {
   Feature<3> f;
   f.L = interaction_area_centroid(plane);
-  f.s << m_[0], xg_, yg_;
+  f.s << area(), xg_, yg_;
   return f;
+}
+
+Feature<2> Moments::third_order_invariants(const InverseDepthPlane& plane) const {
+  require_interaction(3, plane,
+                      "the interaction matrix of the third-order invariants needs moments of order 4; the container's "
+                      "order");
+  const Eigen::Vector4d mu3(mu_[index(3, 0)], mu_[index(2, 1)], mu_[index(1, 2)], mu_[index(0, 3)]);
+  const double c21 = std::hypot(mu3(0) + mu3(2), mu3(1) + mu3(3));
+  const double c11 = mu_[index(2, 0)] + mu_[index(0, 2)];
+  const double scale = c11 * std::sqrt(c11 / m_[0]);  // of a third-order moment
+  require(c21 > 1e-9 * scale, kWho,
+          "third-order invariants undefined (c21 = 0, e.g. a centrally symmetric object): |c21| / ((mu20 + "
+          "mu02)^(3/2) / sqrt(m00)) must be > 1e-9",
+          scale > 0.0 ? c21 / scale : 0.0);
+  Eigen::Matrix<double, 4, 6> L_mu3;
+  L_mu3.row(0) = interaction_mu_unchecked(3, 0, plane);
+  L_mu3.row(1) = interaction_mu_unchecked(2, 1, plane);
+  L_mu3.row(2) = interaction_mu_unchecked(1, 2, plane);
+  L_mu3.row(3) = interaction_mu_unchecked(0, 3, plane);
+  return servosim::third_order_invariants(mu3, L_mu3);
+}
+
+Feature<3> Moments::normalized_feature(double Z_star, double a_star, const InverseDepthPlane& plane) const {
+  return normalized_area_centroid(area_centroid_feature(plane), Z_star, a_star);  // Tahri & Chaumette 2005
 }
 
 Feature<1> Moments::orientation_feature(const InverseDepthPlane& plane) const {

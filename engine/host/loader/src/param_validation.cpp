@@ -37,7 +37,8 @@ std::vector<servosim_param> ParamSet::abi() const {
   std::vector<servosim_param> out;
   out.reserve(items_.size());
   for (const Item& i : items_)
-    out.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), i.key.c_str(), i.value.c_str()});
+    out.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), i.key.c_str(), i.value.c_str(),
+                                 i.given ? 1 : 0});
   return out;
 }
 

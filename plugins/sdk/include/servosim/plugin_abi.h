@@ -150,11 +150,12 @@ typedef struct servosim_param_spec {
 } servosim_param_spec;
 #define SERVOSIM_PARAM_SPEC_SIZE_2_0 SERVOSIM_FIELD_END(servosim_param_spec, max_value)
 
-/* A parameter as given in the scene, in text form. */
+/* A parameter in text form: as the scene gives it, or its declared default. */
 typedef struct servosim_param {
   uint32_t struct_size; /* the host's sizeof(servosim_param): walk arrays with SERVOSIM_ELEMENT */
   const char* key;
   const char* value;
+  int32_t given;        /* 1: the scene gave it; 0: the host filled in the declared default */
 } servosim_param;
 
 /* --- host services ------------------------------------------------------- */

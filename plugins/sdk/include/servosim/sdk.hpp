@@ -435,7 +435,7 @@ inline Context::Context(const servosim_host* host, std::string plugin_name, std:
     return nullptr;
   };
 
-  std::map<std::string, const char*> given;
+  std::map<std::string, std::pair<const char*, bool>> given;  // key -> (text, from the scene)
   for (int32_t i = 0; i < param_count; ++i) {
     const servosim_param& p = *SERVOSIM_ELEMENT(servosim_param, params, i);
     if (!p.key || !p.value)
@@ -443,7 +443,9 @@ inline Context::Context(const servosim_host* host, std::string plugin_name, std:
     if (!find_spec(p.key))
       throw Error(SERVOSIM_BAD_PARAMETER, "unknown parameter '" + std::string(p.key) + "' of " + who +
                                               (spec_count ? "; it takes: " + declared : "; it takes none"));
-    if (!given.emplace(p.key, p.value).second)
+    // A host filling in defaults says which values the scene gave.
+    const bool from_scene = !SERVOSIM_HAS_FIELD(&p, servosim_param, given) || p.given != 0;
+    if (!given.emplace(p.key, std::make_pair(p.value, from_scene)).second)
       throw Error(SERVOSIM_BAD_PARAMETER, "parameter '" + std::string(p.key) + "' of " + who + " is given twice");
   }
 
@@ -451,11 +453,12 @@ inline Context::Context(const servosim_host* host, std::string plugin_name, std:
     const servosim_param_spec& spec = specs[i];
     const std::string name = spec.name;
     const auto it = given.find(name);
-    const bool is_given = it != given.end();
-    if (!is_given && !spec.default_value)
+    const bool present = it != given.end();
+    const bool is_given = present && it->second.second;
+    if (!present && !spec.default_value)
       throw Error(SERVOSIM_BAD_PARAMETER, "missing required parameter '" + name + "' (" +
                                               param_type_name(spec.type) + ") of " + who);
-    const std::string text = is_given ? it->second : spec.default_value;
+    const std::string text = present ? it->second.first : spec.default_value;
     if (const std::string problem = check_value(spec, text); !problem.empty()) {
       if (!is_given)  // the plugin's own declaration is wrong
         throw Error(SERVOSIM_ERROR, "parameter '" + name + "' of " + who + ": its default is wrong: " + problem);

@@ -256,7 +256,7 @@ inline CreateResult create(const servosim_plugin& plugin, const FakeHost& host, 
                            const std::string& name, uint64_t seed) {
   std::vector<servosim_param> raw;
   for (const auto& [key, value] : params)
-    raw.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), key.c_str(), value.c_str()});
+    raw.push_back(servosim_param{static_cast<uint32_t>(sizeof(servosim_param)), key.c_str(), value.c_str(), 1});
   servosim_create_info info{};
   info.struct_size = sizeof info;
   info.host = host.table();

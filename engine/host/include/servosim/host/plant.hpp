@@ -27,7 +27,9 @@ class Plant {
   // a unit command in each degree of freedom, now.
   virtual Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian() const = 0;
   // Integrates the command over dt and writes the new state into the world.
-  virtual void apply(const Eigen::VectorXd& command, double dt) = 0;
+  // Returns false, changing nothing, when the new state would not be finite
+  // (the task diverged).
+  virtual bool apply(const Eigen::VectorXd& command, double dt) = 0;
   // The pose of the control frame in the world, and placing it there (to
   // learn s* at the desired pose, or to check a Jacobian): exact for the
   // free camera; an arm solves its inverse kinematics.
@@ -47,7 +49,7 @@ class FreeFlyingCamera final : public Plant {
   int dof() const override { return 6; }
   int control_frame() const override { return frame_; }
   Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian() const override;
-  void apply(const Eigen::VectorXd& v, double dt) override;
+  bool apply(const Eigen::VectorXd& v, double dt) override;
   const Pose& control_pose() const override;
   void place(const Pose& wMc) override;
 

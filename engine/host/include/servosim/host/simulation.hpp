@@ -4,6 +4,7 @@
 // one Model can run at once, each in its own thread.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
@@ -13,6 +14,10 @@
 #include "servosim/host/run_result.hpp"
 #include "servosim/math/types.hpp"
 #include "servosim/scene/scene.hpp"
+
+namespace servosim::output {
+class LogStream;
+}
 
 namespace servosim::host {
 
@@ -33,8 +38,18 @@ class Simulation {
   // One control iteration: measure, stack, control, log, stop checks, then
   // apply the command for one control period. Returns false once stopped.
   bool step();
-  // Steps until a stop condition; calls progress(result) now and then.
-  const RunResult& run(const std::function<void(const RunResult&)>& progress = {});
+  // Steps until a stop condition; calls progress(result) now and then. When
+  // *interrupt becomes non-zero (a signal handler's flag: the signal number)
+  // the run stops at the next iteration boundary with reason "interrupted".
+  const RunResult& run(const std::function<void(const RunResult&)>& progress = {},
+                       const std::atomic<int>* interrupt = nullptr);
+  // Stops the run now (between iterations), reason "interrupted".
+  void interrupt_now(const std::string& message);
+
+  // Every logged row also goes to `stream` as it is logged (log.csv written
+  // while the run goes); result().log then keeps at most keep_rows rows,
+  // evenly spread and the last one (0: all). Call before the first step.
+  void stream_rows_to(output::LogStream* stream, std::size_t keep_rows);
 
   const RunResult& result() const;
   // Stacked primary features of the last iteration.

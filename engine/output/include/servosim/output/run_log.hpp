@@ -86,13 +86,28 @@ class RunLog {
   void clear_rows() {
     values_.clear();
     rows_ = 0;
+    offered_ = 0;
+    stride_ = 1;
   }
+
+  // Bounded memory for a long run (the CLI streams every row to log.csv and
+  // keeps these for the plots): at most max_rows rows of those offered to
+  // offer(), evenly spread — every stride-th one, the stride doubling (and
+  // every other kept row dropped) each time the log is full. 0 (the
+  // default): no limit, offer() keeps every row. max_rows must be 0 or >= 2.
+  void set_row_limit(std::size_t max_rows);
+  std::size_t row_limit() const { return max_rows_; }
+  // Offers the next row of the run (num_columns() values); returns whether it
+  // was kept. append() adds a row regardless of the limit (the run's last row).
+  bool offer(const double* values);
+  // Rows offered so far (kept or not).
+  std::size_t rows_offered() const { return offered_; }
 
   // The CSV text: a header row of column names, then one line per row, "\n"
   // line ends, cells formatted by format_cell(). Same values => same bytes.
   std::string to_csv() const;
-  // Writes to_csv() to `path`; throws std::runtime_error naming the path and
-  // the system's reason if it cannot.
+  // Writes to_csv() to `path` atomically (output/file_io.hpp); throws
+  // std::runtime_error naming the path and the system's reason if it cannot.
   void write_csv(const std::string& path) const;
 
  private:
@@ -103,6 +118,9 @@ class RunLog {
   std::vector<Column> columns_;
   std::vector<double> values_;
   std::size_t rows_ = 0;
+  std::size_t max_rows_ = 0;  // 0: unlimited
+  std::size_t stride_ = 1;
+  std::size_t offered_ = 0;
 };
 
 // Reads a CSV written by write_csv() (or any CSV of plain numbers with a

@@ -21,6 +21,9 @@ inline constexpr const char* feature_lost = "feature_lost";      // a sensor rep
 inline constexpr const char* singular_task = "singular_task";    // L-hat (or C L-hat) lost rank
 inline constexpr const char* local_minimum = "local_minimum";    // v ~ 0 while |e| is not
 inline constexpr const char* plugin_error = "plugin_error";      // a plugin returned an error status
+inline constexpr const char* diverged = "diverged";              // the pose would no longer be finite
+inline constexpr const char* interrupted = "interrupted";        // SIGINT / SIGTERM (servosim run), or interrupt_now()
+inline constexpr const char* internal_error = "internal_error";  // a bug of servosim's, caught: the message says where
 }  // namespace stop_reason
 
 // One extra summary value: a number, an integer, a flag or a text.
@@ -76,8 +79,9 @@ struct Summary {
 // The JSON text (2-space indent, trailing newline). Throws
 // std::invalid_argument if reason is empty.
 std::string summary_to_json(const Summary& summary);
-// Writes summary_to_json() to `path`; throws std::runtime_error naming the
-// path and the reason if it cannot.
+// Writes summary_to_json() to `path` atomically (output/file_io.hpp: a
+// temporary file, fsync, rename); throws std::runtime_error naming the path
+// and the reason if it cannot.
 void write_summary_json(const Summary& summary, const std::string& path);
 
 // Reads a summary.json; throws std::runtime_error naming the file and the

@@ -3,8 +3,9 @@
 //
 // Raw moments m_ij = integral over the region D of x^i y^j dx dy [6.33] (order
 // i + j), centred moments mu_ij = integral of (x - xg)^i (y - yg)^j [6.37],
-// area a = m00, centre of gravity xg = m10/a, yg = m01/a, normalized centred
-// moments n_ij = mu_ij / a [6.35], orientation
+// area a = m00 (of points: mu20 + mu02, below), centre of gravity
+// xg = m10/m00, yg = m01/m00, normalized centred moments n_ij = mu_ij / m00
+// [6.35], orientation
 // alpha = 1/2 atan2(2 mu11, mu20 - mu02) [6.39]. Coordinates are normalized.
 //
 // Two kinds of moments live in the same container:
@@ -14,9 +15,19 @@
 //    [6.34], [6.36], [6.38], [6.40] hold for a region lying on the plane
 //    1/Z = A x + B y + C [6.25].
 //  - MomentKind::Discrete: m_ij = sum_k x_k^i y_k^j over N image points
-//    (a = m00 = N). The region formulas do not hold for them (there is no area
+//    (m00 = N). The region formulas do not hold for them (there is no area
 //    element whose change must be counted); their interaction matrices are
 //    derived below from the point's [6.16] with 1/Z_k = A x_k + B y_k + C.
+//    Their area feature is a = mu20 + mu02 (Tahri & Chaumette, "Point-based
+//    and region-based image moments for visual servoing of planar objects",
+//    IEEE T-RO 2005; ViSP's vpMomentArea for discrete objects): N is
+//    constant, a = mu20 + mu02 scales as 1/Z^2 like a region's m00.
+//
+// The normalised features of the same paper, x_n = a_n xg, y_n = a_n yg,
+// a_n = Z* sqrt(a*/a), decouple the translations: for an object plane
+// parallel to the image at depth Z, with Z* and a* those of a desired view
+// in which it is parallel too, a_n = Z and their L has the translation block
+// -I3 (normalized_area_centroid).
 //
 // The translation columns of the interaction matrix of a moment of order
 // i + j need moments of order i + j + 1: a container built with order N gives
@@ -45,6 +56,33 @@ namespace servosim {
 // finite.
 InteractionMatrix<3> area_centroid_interaction(double a, double xg, double yg, double n20, double n11, double n02,
                                                const InverseDepthPlane& plane);
+
+// The normalised area and centroid of Tahri & Chaumette, "Point-based and
+// region-based image moments for visual servoing of planar objects", IEEE
+// T-RO 2005, from the area feature a (m00 of a region, mu20 + mu02 of points)
+// and the centroid, with their L (rows of `area_centroid`: a, xg, yg):
+//
+//   a_n = Z* sqrt(a*/a),  x_n = a_n xg,  y_n = a_n yg,
+//   L_an = -a_n / (2a) L_a                 (d a_n / d a = -a_n / (2a))
+//   L_xn = a_n L_xg + xg L_an,  L_yn = a_n L_yg + yg L_an
+//
+// s = (x_n, y_n, a_n). Z* and a* are constants: the desired depth of the
+// object and the desired area. Where the object plane is parallel to the
+// image (A = B = 0 [6.25]) at depth Z, a Z^2 is constant (a region's area
+// and mu20 + mu02 of points both scale as 1/Z^2), so a_n = Z when Z* and a*
+// come from a parallel desired view; then L_an = (0, 0, -1, ...) and
+// L_xn = (-1, 0, 0, ...), L_yn = (0, -1, 0, ...) by [6.34] with
+// e1 = e2 = 0: the translation block is -I3. Allocation-free. Throws unless
+// a, a* and Z* are finite and > 0 and the rest finite.
+Feature<3> normalized_area_centroid(const Feature<3>& area_centroid, double Z_star, double a_star);
+
+// q = c30 conj(c21)^3 / |c21|^4 of Moments::third_order_invariants, s =
+// (Re q, Im q), from the third-order centred moments mu3 = (mu30, mu21,
+// mu12, mu03) and their L (rows in the same order), by the chain rule
+// written there. For moments of an image mapped by x' = kx x + bx,
+// y' = ky y + by, pass the mapped moments and their L. Throws unless all
+// are finite and c21 != 0.
+Feature<2> third_order_invariants(const Eigen::Vector4d& mu3, const Eigen::Matrix<double, 4, 6>& L_mu3);
 
 enum class MomentKind { Region, Discrete };
 
@@ -82,9 +120,13 @@ class Moments {
   // Centred moment mu_ij [6.37], from the raw ones by the binomial expansion
   // mu_ij = sum_{k<=i, l<=j} C(i,k) C(j,l) (-xg)^(i-k) (-yg)^(j-l) m_kl.
   double mu(int i, int j) const;
-  // n_ij = mu_ij / a [6.35].
+  // n_ij = mu_ij / m00 [6.35] (m00 = a for a Region, N for Discrete moments).
   double n(int i, int j) const;
-  double area() const { return m_[0]; }  // a = m00 (N for discrete moments)
+  // The area feature a: m00 for a Region; mu20 + mu02 for Discrete moments
+  // (Tahri & Chaumette 2005; m(0, 0) stays N), which needs order() >= 2
+  // (throws otherwise). Throws unless a > 0 (discrete: not all points at
+  // one image position).
+  double area() const;
   double xg() const { return xg_; }      // m10 / m00
   double yg() const { return yg_; }      // m01 / m00
   // alpha = 1/2 atan2(2 mu11, mu20 - mu02) [6.39], in (-pi/2, pi/2]. Needs
@@ -108,8 +150,13 @@ class Moments {
   // L of mu_ij: [6.38] for a Region; the chain rule of the binomial expansion
   // for Discrete moments.
   RowVector6 interaction_mu(int i, int j, const InverseDepthPlane& plane) const;
-  // L of (a, xg, yg): [6.34] for a Region; for Discrete moments L_a = 0 and
-  // L_xg = L_m10 / N, L_yg = L_m01 / N.
+  // L of the area a: the first row of [6.34] for a Region (order >= 2); for
+  // Discrete moments L_a = L_mu20 + L_mu02 (order >= 3, a being of order 2).
+  RowVector6 interaction_area(const InverseDepthPlane& plane) const;
+  // L of (xg, yg): the last two rows of [6.34] for a Region; for Discrete
+  // moments L_xg = L_m10 / N, L_yg = L_m01 / N. Order >= 2.
+  InteractionMatrix<2> interaction_centroid(const InverseDepthPlane& plane) const;
+  // L of (a, xg, yg): the two above stacked (Region: [6.34]).
   InteractionMatrix<3> interaction_area_centroid(const InverseDepthPlane& plane) const;
   // L of alpha: [6.40] for a Region; for Discrete moments
   //   L_alpha = ((mu20 - mu02) L_mu11 - mu11 (L_mu20 - L_mu02)) / Delta,
@@ -119,6 +166,32 @@ class Moments {
   // The features with their interaction matrices.
   Feature<3> area_centroid_feature(const InverseDepthPlane& plane) const;
   Feature<1> orientation_feature(const InverseDepthPlane& plane) const;
+  // Two invariants of third order for the rotations wx, wy, after Tahri &
+  // Chaumette 2005 (combinations of moments that do not change under the
+  // image's translations, rotation about the origin and scaling, i.e. under
+  // vx, vy, vz, wz when the object plane is parallel to the image; this pair
+  // is this project's, written with complex moments). With the centred
+  // complex moments c_pq = sum or integral of (x~ + i y~)^p (x~ - i y~)^q,
+  // x~ = x - xg, y~ = y - yg,
+  //   c21 = (mu30 + mu12) + i (mu21 + mu03),
+  //   c30 = (mu30 - 3 mu12) + i (3 mu21 - mu03),
+  //   q = c30 conj(c21)^3 / |c21|^4,  s = (Re q, Im q) ("qx", "qy").
+  // An image rotation by phi multiplies c_pq by e^(i (p - q) phi) and a
+  // scaling by k multiplies it by k^(p + q + 2) (region) or k^(p + q)
+  // (points): q keeps its value. L by the chain rule of L_mu30 ... L_mu03
+  // ([6.38]; the discrete chain rule for points): with w = conj(c21)^3 / |c21|^4,
+  //   dq = w dc30 + c30 (3 conj(c21)^2 conj(dc21) / |c21|^4
+  //                      - 4 conj(c21)^3 Re(conj(c21) dc21) / |c21|^6).
+  // Parallel plane (A = B = 0): L = (0, 0, 0, *, *, 0). Needs order() >= 4;
+  // throws when q is undefined: |c21| <= 1e-9 (mu20 + mu02)^(3/2) / sqrt(m00)
+  // (e.g. a centrally symmetric object: every odd moment is 0).
+  Feature<2> third_order_invariants(const InverseDepthPlane& plane) const;
+
+  // s = (x_n, y_n, a_n) of Tahri & Chaumette 2005 with Z* the desired depth
+  // and a* the desired area (area() of the desired image):
+  // normalized_area_centroid(area_centroid_feature(plane), Z_star, a_star).
+  // Same order requirements as interaction_area_centroid.
+  Feature<3> normalized_feature(double Z_star, double a_star, const InverseDepthPlane& plane) const;
 
  private:
   static constexpr int kSize = (kMaxOrder + 1) * (kMaxOrder + 2) / 2;
