@@ -60,6 +60,7 @@ void catch_interrupts() {
 struct Options {
   std::string scene;
   std::string out;
+  bool out_given = false;  // --out was given (perhaps empty, which is refused)
   std::vector<std::string> plugin_path;
   bool quiet = false;
   bool no_plots = false;
@@ -86,7 +87,7 @@ int run(const Options& opt) {
   if (opt.no_plots) scene.output.plots = false;
   host::Simulation sim(host::make_model(scene, opt.plugin_path));
   // The directory is checked, locked and cleared before the run starts.
-  const cli::OutputDir out(opt.out.empty() ? "out/" + scene.name : opt.out);
+  const cli::OutputDir out(opt.out_given ? opt.out : "out/" + scene.name);
   std::unique_ptr<output::LogStream> stream;
   if (scene.output.log) {
     try {
@@ -146,7 +147,9 @@ int check(const Options& opt) {
 
 int plugins(const Options& opt) {
   std::vector<std::string> first = opt.plugin_path;
-  const loader::PluginRegistry registry(loader::PluginRegistry::default_search_path(first));
+  // Every library of the search path, each first loaded in a child process:
+  // one that crashes when loaded is listed as refused, not fatal.
+  const loader::PluginRegistry registry(loader::PluginRegistry::default_search_path(first), true);
   std::cout << loader::format_plugin_list(registry);
   return 0;
 }
@@ -167,7 +170,7 @@ int main(int argc, char** argv) {
 
   CLI::App* run_cmd = app.add_subcommand("run", "Run a scene headless; write log.csv, summary.json and plots");
   run_cmd->add_option("scene", opt.scene, "Scene file (YAML)")->required()->check(CLI::ExistingFile);
-  run_cmd->add_option("-o,--out", opt.out, "Output directory (default: out/<scene name>)");
+  CLI::Option* out_option = run_cmd->add_option("-o,--out", opt.out, "Output directory (default: out/<scene name>)");
   run_cmd->add_flag("-q,--quiet", opt.quiet, "Print nothing but errors");
   run_cmd->add_flag("--no-plots", opt.no_plots, "Do not write the PNG plots");
   run_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
@@ -203,6 +206,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kBadInput;
   }
 
+  opt.out_given = out_option->count() > 0;
   try {
     if (*run_cmd) return run(opt);
     if (*check_cmd) return check(opt);

@@ -39,6 +39,13 @@ add_library(fixture_no_entry_point MODULE fixtures/no_entry_point.c)
 set_target_properties(fixture_no_entry_point PROPERTIES PREFIX "" OUTPUT_NAME no_entry_point
                       LIBRARY_OUTPUT_DIRECTORY "$<1:${FIXTURE_DIR}/no_entry_point>")
 list(APPEND SERVOSIM_PLUGIN_FIXTURES fixture_no_entry_point)
+# Not plugins either: one marks that it was loaded, one aborts when loaded.
+foreach(lib marker_library crashing_library)
+  add_library(fixture_${lib} MODULE fixtures/${lib}.c)
+  set_target_properties(fixture_${lib} PROPERTIES PREFIX "" OUTPUT_NAME ${lib}
+                        LIBRARY_OUTPUT_DIRECTORY "$<1:${FIXTURE_DIR}/${lib}>")
+  list(APPEND SERVOSIM_PLUGIN_FIXTURES fixture_${lib})
+endforeach()
 
 set(test_defines SERVOSIM_TEST_FIXTURE_DIR="${FIXTURE_DIR}"
                  SERVOSIM_TEST_BUILD_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins"
@@ -62,6 +69,8 @@ servosim_plugin_test(plugin_list_test servosim_loader)
 add_dependencies(plugins_plugin_list_test regulator hybrid)
 # Through the host's registry and resolver: scene file -> search path -> errors with marks.
 servosim_plugin_test(scene_plugins_test servosim_loader servosim_host servosim_scene)
+target_compile_definitions(plugins_scene_plugins_test PRIVATE SERVOSIM_CLI="$<TARGET_FILE:servosim>")
+add_dependencies(plugins_scene_plugins_test servosim)
 
 # Loads plugin libraries through the registry and measures with a fake host:
 # the out-of-tree test's check (servosim_plugin_check --help).

@@ -1,7 +1,7 @@
 // A scene's plugins, end to end: the scene names them, the host's registry
-// (servosim/host/plugin_resolver.hpp) searches the scene's directory, its
-// plugin_path and SERVOSIM_PLUGIN_PATH, and a plugin the run cannot use is
-// an error naming the scene file, line and column and the entry.
+// (servosim/host/model.hpp registry_for) loads those alone from --plugin-path,
+// the scene's plugin_path and SERVOSIM_PLUGIN_PATH, and a plugin the run
+// cannot use is an error naming the scene file, line and column and the entry.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <string>
 
@@ -100,9 +101,9 @@ TEST(ScenePlugins, UnknownPluginNamesTheSceneFileLineAndEntry) {
   EXPECT_EQ(e.rfind(file + ":" + std::to_string(kSensorLine) + ":", 0), 0u) << e;
   EXPECT_TRUE(contains(e, "sensors[0] (points)")) << e;
   EXPECT_TRUE(contains(e, "no plugin named 'good_sensr'")) << e;
-  EXPECT_TRUE(contains(e, "known plugins: ")) << e;
+  EXPECT_TRUE(contains(e, "plugin libraries there: ")) << e;
   EXPECT_TRUE(contains(e, "good_sensor")) << e;  // what the user probably meant is listed
-  EXPECT_TRUE(contains(e, dir.path.string())) << e;  // the scene's directory was searched
+  EXPECT_FALSE(contains(e, dir.path.string() + ",")) << e;  // the scene's directory is not searched unless named
 }
 
 TEST(ScenePlugins, PluginOfTheWrongKindIsAnError) {
@@ -125,36 +126,79 @@ TEST(ScenePlugins, UnknownParameterIsMarkedAtItsKeyInTheScene) {
   EXPECT_TRUE(contains(e, "(did you mean 'gain'?)")) << e;
 }
 
-TEST(ScenePlugins, SearchesTheScenesDirectoryBeforeTheEnvironment) {
+// The trust rule (docs/scene-format.md): a library beside a scene is not
+// searched because it is there; the scene's plugin_path must name the
+// directory ("." is the scene's own).
+TEST(ScenePlugins, TheScenesDirectoryIsSearchedOnlyWhenItsPluginPathSaysSo) {
   SceneDir dir;
-  // A copy next to the scene, and the original through SERVOSIM_PLUGIN_PATH.
   fs::copy_file(fixture_file("good_sensor"), dir.path / "good_sensor.so");
-  const EnvPath env(fixture_dir("good_sensor"));
   std::string text = scene_text("  - {name: points, plugin: good_sensor, camera: camera, params: {target: square}}");
   text.replace(text.find(fixture_dir("good_sensor") + ", "), fixture_dir("good_sensor").size() + 2, "");
+  const std::string e = setup_error(dir.write(text));
+  EXPECT_TRUE(contains(e, "no plugin named 'good_sensor'")) << e;
+  EXPECT_TRUE(contains(e, "looked for good_sensor.so and libgood_sensor.so in:")) << e;
+  EXPECT_FALSE(contains(e, dir.path.string() + ",")) << "the scene's directory was searched: " << e;
+
+  text.replace(text.find("plugin_path: ["), 14, "plugin_path: [., ");
   const scene::Scene scene = scene::load_scene(dir.write(text));
-  ASSERT_EQ(scene.plugin_path.size(), 1u);
-
   const loader::PluginRegistry registry = host::registry_for(scene);
-  const auto& path = registry.search_path();
-  const auto index = [&](const std::string& d) {
-    return std::find(path.begin(), path.end(), fs::path(d).lexically_normal().string()) - path.begin();
-  };
-  ASSERT_LT(index(dir.path.string()), static_cast<long>(path.size()));
-  ASSERT_LT(index(fixture_dir("good_sensor")), static_cast<long>(path.size()));
-  EXPECT_LT(index(fixture_dir("good_controller")), index(dir.path.string()));  // plugin_path first
-  EXPECT_LT(index(dir.path.string()), index(fixture_dir("good_sensor")));      // then the scene's directory
-
   const loader::Plugin* sensor = registry.find("good_sensor");
   ASSERT_NE(sensor, nullptr);
   EXPECT_EQ(sensor->file, (dir.path / "good_sensor.so").string());
-  ASSERT_NE(registry.find("good_controller"), nullptr);
-  // The environment's copy is refused as a duplicate, both files named.
-  bool refused = false;
-  for (const loader::Refusal& r : registry.refusals())
-    refused = refused || (r.file == fixture_file("good_sensor") &&
-                          contains(r.reason, "already loaded from " + (dir.path / "good_sensor.so").string()));
-  EXPECT_TRUE(refused);
+  EXPECT_TRUE(registry.refusals().empty());
+}
+
+// A run opens only the libraries its scene names: another library in the
+// same directory is never loaded, so its code never runs.
+TEST(ScenePlugins, ARunLoadsOnlyTheLibrariesItsSceneNames) {
+  SceneDir dir;
+  fs::copy_file(fixture_file("good_sensor"), dir.path / "good_sensor.so");
+  fs::copy_file(fixture_dir("marker_library") + "/marker_library.so", dir.path / "stray.so");
+  const fs::path marker = dir.path / "loaded.txt";
+  const EnvPath env(dir.path.string());  // the directory is on the search path
+  ::setenv("SERVOSIM_TEST_MARKER", marker.c_str(), 1);
+  std::string text = scene_text("  - {name: points, plugin: good_sensor, camera: camera, params: {target: square}}");
+  const std::string file = dir.write(text);
+  {
+    const scene::Scene scene = scene::load_scene(file);
+    host::Simulation sim(scene, host::registry_for(scene));
+  }
+  const std::string cli = std::string(SERVOSIM_CLI) + " check " + file + " > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cli.c_str()), 0);
+  EXPECT_FALSE(fs::exists(marker)) << "a library the scene does not name was loaded";
+  // `servosim plugins` scans everything (and so loads it: the marker appears).
+  const std::string list = std::string(SERVOSIM_CLI) + " plugins > /dev/null 2>&1";
+  EXPECT_EQ(std::system(list.c_str()), 0);
+  EXPECT_TRUE(fs::exists(marker));
+  ::unsetenv("SERVOSIM_TEST_MARKER");
+}
+
+// `servosim plugins` probes each library in a child process: one that aborts
+// when loaded is listed as refused, and the listing goes on.
+TEST(ScenePlugins, ALibraryThatCrashesWhenLoadedDoesNotEndThePluginListing) {
+  const std::string out = (fs::temp_directory_path() / ("servosim_plugins_" + std::to_string(::getpid()))).string();
+  const std::string cmd = std::string(SERVOSIM_CLI) + " plugins --plugin-path " + fixture_dir("crashing_library") +
+                          " --plugin-path " + fixture_dir("good_sensor") + " > " + out + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(out);
+  EXPECT_EQ(status, 0) << text;
+  EXPECT_TRUE(contains(text, "good_sensor (sensor, version 2.1)")) << text;
+  EXPECT_TRUE(contains(text, fixture_dir("crashing_library") + "/crashing_library.so: loading it crashed the probe "
+                             "process (signal 6, Aborted): not loaded"))
+      << text;
+}
+
+// A file named after the plugin must declare that plugin.
+TEST(ScenePlugins, AFileNamedAfterAPluginMustDeclareIt) {
+  SceneDir dir;
+  fs::copy_file(fixture_file("good_controller"), dir.path / "good_sensor.so");
+  std::string text = scene_text("  - {name: points, plugin: good_sensor, camera: camera, params: {target: square}}");
+  text.replace(text.find(fixture_dir("good_sensor") + ", "), fixture_dir("good_sensor").size() + 2, "");
+  text.replace(text.find("plugin_path: ["), 14, "plugin_path: [., ");
+  const std::string e = setup_error(dir.write(text));
+  EXPECT_TRUE(contains(e, "declares the plugin 'good_controller'")) << e;
 }
 
 }  // namespace

@@ -8,6 +8,7 @@ add_library(servosim_loader
   src/plugin_instance.cpp
   src/plugin_list.cpp
   src/plugin_registry.cpp
+  src/probe.cpp
   src/shared_library.cpp
 )
 add_library(servosim::loader ALIAS servosim_loader)

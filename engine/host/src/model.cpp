@@ -106,10 +106,14 @@ uint64_t instance_seed(uint64_t scene_seed, const std::string& instance_name) {
 }
 
 loader::PluginRegistry registry_for(const scene::Scene& scene, const std::vector<std::string>& extra_dirs) {
+  // The scene's own directory is searched only when its plugin_path names it
+  // (a library beside a downloaded scene is not trusted for being there).
   std::vector<std::string> first = extra_dirs;
   first.insert(first.end(), scene.plugin_path.begin(), scene.plugin_path.end());
-  first.push_back(scene.directory);
-  return loader::PluginRegistry(loader::PluginRegistry::default_search_path(first));
+  std::vector<std::string> names;
+  for (const auto& s : scene.sensors) names.push_back(s.plugin);
+  names.push_back(scene.controller.plugin);
+  return loader::PluginRegistry::for_names(loader::PluginRegistry::default_search_path(first), names);
 }
 
 std::shared_ptr<const Model> make_model(scene::Scene scene, const std::vector<std::string>& extra_dirs) {

@@ -194,11 +194,46 @@ std::vector<std::string> PluginRegistry::default_search_path(const std::vector<s
   return path;
 }
 
-PluginRegistry::PluginRegistry(std::vector<std::string> search_path) : search_path_(std::move(search_path)) {
-  for (const std::string& dir : search_path_) scan_directory(dir);
+PluginRegistry::PluginRegistry(std::vector<std::string> search_path, bool probe)
+    : search_path_(std::move(search_path)) {
+  for (const std::string& dir : search_path_) scan_directory(dir, probe);
 }
 
-void PluginRegistry::scan_directory(const std::string& dir) {
+PluginRegistry PluginRegistry::for_names(std::vector<std::string> search_path, const std::vector<std::string>& names) {
+  PluginRegistry r;
+  r.search_path_ = std::move(search_path);
+  r.by_name_ = true;
+  std::set<std::string> stems;
+  for (const std::string& dir : r.search_path_) {
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      if (it->path().extension() != ".so") continue;
+      std::string stem = it->path().stem().string();
+      if (stem.rfind("lib", 0) == 0) stem.erase(0, 3);
+      stems.insert(stem);
+    }
+  }
+  r.available_.assign(stems.begin(), stems.end());
+  std::set<std::string> done;
+  for (const std::string& name : names) {
+    if (!done.insert(name).second || !sdk::is_valid_name(name)) continue;
+    for (const std::string& dir : r.search_path_) {
+      bool found = false;
+      for (const std::string& file : {name + ".so", "lib" + name + ".so"}) {
+        const fs::path candidate = fs::path(dir) / file;
+        std::error_code ec;
+        if (!fs::is_regular_file(candidate, ec)) continue;  // a directory, a FIFO, a device: not a library
+        r.load_file(candidate.string(), name);
+        found = true;
+        break;
+      }
+      if (found) break;
+    }
+  }
+  return r;
+}
+
+void PluginRegistry::scan_directory(const std::string& dir, bool probe) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
   std::vector<std::string> files;
@@ -211,14 +246,22 @@ void PluginRegistry::scan_directory(const std::string& dir) {
     return;
   }
   std::sort(files.begin(), files.end());
-  for (const std::string& f : files) load_file(f);
+  for (const std::string& f : files) {
+    if (probe) {
+      if (const std::string why = probe_library(f); !why.empty()) {
+        refuse(absolute_path(f), "", why);
+        continue;
+      }
+    }
+    load_file(f);
+  }
 }
 
 void PluginRegistry::refuse(const std::string& file, const std::string& name, const std::string& reason) {
   refusals_.push_back(Refusal{file, name, reason});
 }
 
-void PluginRegistry::load_file(const std::string& path) {
+void PluginRegistry::load_file(const std::string& path, const std::string& expected) {
   const std::string file = absolute_path(path);
   std::shared_ptr<SharedLibrary> library;
   try {
@@ -247,6 +290,12 @@ void PluginRegistry::load_file(const std::string& path) {
     return;
   }
   const servosim_plugin& c = code->descriptor;
+  if (!expected.empty() && expected != c.name) {
+    refuse(file, expected,
+           "the file of plugin '" + expected + "' declares the plugin '" + std::string(c.name) + "' (rename the file "
+           "or the plugin)");
+    return;
+  }
   if (const auto it = plugins_.find(c.name); it != plugins_.end()) {
     refuse(file, c.name,
            "duplicate plugin name '" + std::string(c.name) + "': already loaded from " + it->second.file +
@@ -306,8 +355,9 @@ const Plugin& PluginRegistry::get(const std::string& name) const {
     std::error_code ec;
     dirs.push_back(fs::is_directory(d, ec) ? d : d + " (missing)");
   }
-  std::vector<std::string> known;
-  for (const auto& [n, p] : plugins_) known.push_back(n);
+  std::vector<std::string> known = available_;  // by name: the libraries present, not loaded
+  if (!by_name_)
+    for (const auto& [n, p] : plugins_) known.push_back(n);
   // The nearest known name, when it is a plausible misspelling.
   std::string nearest;
   std::size_t best = std::max<std::size_t>(2, name.size() / 3) + 1;
@@ -319,15 +369,17 @@ const Plugin& PluginRegistry::get(const std::string& name) const {
     }
   }
   std::string message = "no plugin named '" + name + "'" +
-                        (nearest.empty() ? std::string() : " (did you mean '" + nearest + "'?)") + "\n  searched: " +
+                        (nearest.empty() ? std::string() : " (did you mean '" + nearest + "'?)") +
+                        (by_name_ ? "\n  looked for " + name + ".so and lib" + name + ".so in: " : "\n  searched: ") +
                         (dirs.empty() ? std::string("(empty search path)") : join(dirs, ", ")) +
-                        "\n  known plugins: " + (known.empty() ? std::string("(none)") : join(known, ", "));
+                        (by_name_ ? "\n  plugin libraries there: " : "\n  known plugins: ") +
+                        (known.empty() ? std::string("(none)") : join(known, ", "));
   if (!refusals_.empty()) {
     std::vector<std::string> refused;
     for (const Refusal& r : refusals_) refused.push_back(r.message());
     message += "\n  refused libraries:\n    " + join(refused, "\n    ");
   }
-  message += "\n  (add a directory with the scene's plugin_path or SERVOSIM_PLUGIN_PATH)";
+  message += "\n  (add a directory with --plugin-path, the scene's plugin_path or SERVOSIM_PLUGIN_PATH)";
   throw PluginError(message);
 }
 

@@ -71,9 +71,10 @@ class Model {
 // stream and the scene's seed decides them all.
 uint64_t instance_seed(uint64_t scene_seed, const std::string& instance_name);
 
-// The registry for a scene: `extra_dirs` (--plugin-path), the scene's
-// plugin_path, its directory, then the default search path
-// (SERVOSIM_PLUGIN_PATH, the build tree, the install dir).
+// The registry for a scene: the plugins it names, and nothing else, found in
+// `extra_dirs` (--plugin-path), the scene's plugin_path, then the default
+// search path (SERVOSIM_PLUGIN_PATH, the build tree, the install dir). The
+// scene's own directory only when its plugin_path names it (e.g. ".").
 loader::PluginRegistry registry_for(const scene::Scene& scene, const std::vector<std::string>& extra_dirs = {});
 
 // A Model of `scene` with the plugins of registry_for(scene, extra_dirs).

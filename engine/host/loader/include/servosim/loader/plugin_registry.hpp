@@ -1,7 +1,16 @@
 // The plugins found on a search path, loaded and checked once.
 //
-// Every shared library (*.so) in each directory of the search path is
-// loaded, in path order and, within a directory, in file-name order. A
+// Two ways to fill it (docs/scene-format.md, "Plugins: search order and
+// trust"):
+//  - for_names(): what a run does. Only the plugins a scene names are loaded:
+//    plugin <name> is the first regular file <name>.so or lib<name>.so in
+//    path order, and it must declare that name. No other library is opened.
+//  - the scanning constructor: what `servosim plugins` does. Every shared
+//    library (*.so) in each directory of the search path is loaded, in path
+//    order and, within a directory, in file-name order; with `probe`, each is
+//    first loaded in a child process, and one that crashes or hangs there is
+//    refused without being loaded into this process.
+// A
 // library is refused, with a message naming the file and the reason, when it
 // cannot be loaded, has no entry point, returns no descriptor, was built for
 // another ABI version, has a descriptor or table of a size the host cannot
@@ -92,12 +101,15 @@ class PluginRegistry {
 
   // Scans the directories (not recursively). Missing directories are kept
   // in search_path() and skipped.
-  explicit PluginRegistry(std::vector<std::string> search_path);
+  explicit PluginRegistry(std::vector<std::string> search_path, bool probe = false);
+  // Loads the plugins `names` only (duplicates ignored).
+  static PluginRegistry for_names(std::vector<std::string> search_path, const std::vector<std::string>& names);
   // Empty registry; add files with load_file().
   PluginRegistry() = default;
 
-  // Loads one library file; a refusal is recorded, not thrown.
-  void load_file(const std::string& path);
+  // Loads one library file; a refusal is recorded, not thrown. With
+  // `expected`, a library declaring another name is refused.
+  void load_file(const std::string& path, const std::string& expected = {});
 
   const std::vector<std::string>& search_path() const { return search_path_; }
   const std::vector<Refusal>& refusals() const { return refusals_; }
@@ -112,13 +124,24 @@ class PluginRegistry {
   const Plugin& get(const std::string& name, int32_t kind) const;
 
  private:
-  void scan_directory(const std::string& dir);
+  void scan_directory(const std::string& dir, bool probe);
   void refuse(const std::string& file, const std::string& name, const std::string& reason);
 
   std::vector<std::string> search_path_;
+  // for_names(): plugin names of the *.so files in the search path, listed
+  // but not loaded, for "did you mean" and the list of what exists.
+  std::vector<std::string> available_;
+  bool by_name_ = false;
   std::map<std::string, Plugin> plugins_;
   std::vector<Refusal> refusals_;
 };
+
+// Loads `file` in a child process as the registry would (dlopen, entry point,
+// descriptor) and says how that went: "" when the child finished (accepted or
+// refused: the parent then loads it to know which), else why it must not be
+// loaded here ("loading it crashed the probe (signal 11, Segmentation fault)",
+// "loading it did not finish within 10 s").
+std::string probe_library(const std::string& file, int timeout_seconds = 10);
 
 // Reads a plugin's descriptor and tables by the ABI's size rule into `out`
 // and checks them. Returns "" or the problems. Reads struct_size and
