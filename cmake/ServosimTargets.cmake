@@ -21,7 +21,7 @@ endfunction()
 
 # servosim_restrict_links(<target> ALLOWED <lib>...): fails the configure step
 # if <target> links anything outside ALLOWED. Keeps engine/math and engine/vs
-# on Eigen alone, as DESIGN.md requires.
+# on Eigen alone, as docs/design.md requires.
 function(servosim_restrict_links target)
   cmake_parse_arguments(ARG "" "" "ALLOWED" ${ARGN})
   foreach(prop LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)

@@ -12,12 +12,13 @@
 # so with this shape they give a poorly conditioned set (normalised
 # condition number at the desired pose ~1e3 to 3e4); the third-order pair
 # (mu30, mu21) gives ~10 at the desired pose and ~30 at the initial one
-# (rows scaled to unit norm; the raw matrix is ~4e5 and ~6e6 because mu_3j
-# are ~1e-5 while alpha is ~1, harmless to C but visible in the logged
-# condition number). The pentagon has no symmetry: a shape with a centre of
-# symmetry has mu_3j = 0, and a square seen face-on has no alpha at all.
-# The chapter's better-decoupled choices built from moment invariants
-# [TAH 03] are not available in camera_moments (raw m_ij and centred mu_ij only).
+# (rows scaled to unit norm, as the logged condition number is; the raw
+# matrix is ~4e5 and ~6e6 because mu_3j are ~1e-5 while alpha is ~1, which is
+# why the project's singularity test scales the rows). The pentagon has no
+# symmetry: a shape with a centre of symmetry has mu_3j = 0, and a square seen
+# face-on has no alpha at all. The better-decoupled choice built from
+# normalised moments and moment invariants (Tahri & Chaumette) is
+# scenes/moments_normalized.yaml.
 include: common/square_world.yaml
 name: moments_ibvs
 targets:

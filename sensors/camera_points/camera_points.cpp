@@ -21,7 +21,7 @@ class CameraPoints : public sdk::Sensor {
   explicit CameraPoints(const sdk::Context& ctx)
       : camera_(ctx),
         target_(ctx.string("target")),
-        geometry_(ctx.target_geometry(target_)),
+        geometry_(read_target_geometry(ctx, "camera_points", target_)),
         desired_geometry_(desired_geometry(ctx, target_, geometry_)),
         depth_(depth_choice(ctx)),
         depth_value_(ctx.number("depth_value")),
@@ -94,7 +94,13 @@ class CameraPoints : public sdk::Sensor {
   static sdk::TargetGeometry desired_geometry(const sdk::Context& ctx, const std::string& target,
                                              const sdk::TargetGeometry& own) {
     const std::string name = ctx.string("desired_target");
-    return name.empty() || name == target ? own : ctx.target_geometry(name);
+    if (name.empty() || name == target) return own;
+    try {
+      return ctx.target_geometry(name);
+    } catch (const sdk::Error& e) {
+      throw std::invalid_argument("camera_points: parameter 'desired_target': no target '" + name + "' (" + e.what() +
+                                  ")");
+    }
   }
 
   static bool parse_units(const std::string& units) { return units == "pixels"; }  // a declared choice

@@ -26,3 +26,4 @@ servosim_host_test(seams_test camera_points camera_sphere regulator hybrid host_
                    host_fixture_rank_deficient_sensor)
 servosim_host_test(host_stages_test camera_points regulator host_fixture_faulty_sensor)
 servosim_host_test(outputs_test servosim camera_points tracking regulator host_fixture_faulty_controller)
+servosim_host_test(moments_normalized_test camera_moments regulator)

@@ -85,10 +85,11 @@ add_test(NAME plugins_exports_only_entry_point
                  ${CMAKE_CURRENT_SOURCE_DIR}/exports_test.cmake)
 
 # Install into a temporary prefix, build plugins/examples/example_centroid
-# against it with find_package(servosim), load it, then run its scene with
-# `servosim run` (the plugin found through SERVOSIM_PLUGIN_PATH, the
+# against it with find_package(servosim), with its own GoogleTest on the test
+# kit (servosim::testkit), run that test, load the plugin, then run its scene
+# with `servosim run` (the plugin found through SERVOSIM_PLUGIN_PATH, the
 # controller in this build's plugin directory). Needs the servosim program
-# and the controller plugins built (the whole build, `ninja`, before ctest).
+# and the controller plugins built (the whole build before ctest).
 set(out_of_tree_args)
 if(TARGET servosim)
   list(APPEND out_of_tree_args -DSERVOSIM_EXE=$<TARGET_FILE:servosim>

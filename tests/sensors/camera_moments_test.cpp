@@ -2,7 +2,7 @@
 //
 // Targets: a pentagon (`polygon`, region moments) and 6 points (`points`,
 // discrete moments), both in the tilted plane z = 0.2 x - 0.1 y of the object
-// frame. s = (a, xg, yg, alpha, xn, yn, an) (points: a = mu20 + mu02) and 14
+// frame. s = (a, xg, yg, alpha, xn, yn, an, qx, qy) (points: a = mu20 + mu02) and 14
 // raw and centred moments of orders 1-3. On 29 scenes (viewing_scenes: 25
 // random, 4 at or next to the desired pose):
 // - s against moments computed here by an independent method: the integral
@@ -11,8 +11,9 @@
 //   (not from the raw ones), discrete moments summed; alpha within pi/2 of
 //   alpha* of the desired image; xn, yn, an (Tahri & Chaumette 2005) with a*
 //   the area of the desired image and Z* the depth of the target plane along
-//   the true ray of the desired image's centroid, computed here: 1e-9
-//   relative, also with a wrong model;
+//   the true ray of the desired image's centroid, computed here; qx, qy from
+//   complex moments c21, c30 summed or integrated here: 1e-9 relative, also
+//   with a wrong model;
 // - L_hat (depth current) against central differences of s under motions of
 //   the fake camera, wMc <- wMc exp(+-h xi_k), h = 1e-6: each row within 1e-6
 //   of its own largest entry (the moments span several orders of magnitude;
@@ -24,11 +25,13 @@
 //   for a fronto-parallel target at depth_value.
 // alpha under a roll phi of the camera: alpha* - phi, within pi/2 of alpha*.
 // xn, yn, an of a target in a plane parallel to the image, at a parallel
-// desired view: an = Z and the translation block of L is -I3.
+// desired view: an = Z and the translation block of L is -I3; qx, qy do not
+// move with vx, vy, vz, wz.
 // Loss of view and refused parameters, with their messages.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <functional>
 #include <string>
 #include <vector>
@@ -88,8 +91,8 @@ struct Case {
   bool region;
 };
 
-const std::vector<Case> kCases = {{"poly", {"a", "xg", "yg", "alpha", "xn", "yn", "an"}, true},
-                                  {"dots", {"an", "xg", "a", "yg", "alpha", "yn", "xn"}, false}};
+const std::vector<Case> kCases = {{"poly", {"a", "xg", "yg", "alpha", "xn", "yn", "an", "qx", "qy"}, true},
+                                  {"dots", {"an", "qy", "xg", "a", "yg", "alpha", "yn", "xn", "qx"}, false}};
 
 // The targets' plane n . X = 0 in the object frame: z = 0.2 x - 0.1 y.
 const Vector3 kPlaneNormal = Vector3(-0.2, 0.1, 1.0).normalized();
@@ -139,6 +142,7 @@ double sum_over(const std::vector<Eigen::Vector2d>& v, const Integrand& f) {
 
 struct Reference {
   double a, xg, yg, alpha;  // a: the area feature, m00 of a region, mu20 + mu02 of points
+  std::complex<double> q;   // of qx, qy
   std::function<double(int, int)> m, mu;
 };
 
@@ -159,6 +163,20 @@ Reference reference(const FakeSensorHost& host, const Pose& cMo, const std::vect
   };
   r.alpha = 0.5 * std::atan2(2.0 * r.mu(1, 1), r.mu(2, 0) - r.mu(0, 2));
   r.a = region ? m00 : r.mu(2, 0) + r.mu(0, 2);
+  // q = c30 conj(c21)^3 / |c21|^4 of the centred complex moments
+  using Complex = std::complex<double>;
+  const auto complex_moment = [moment, xg, yg](int p, int q) {
+    const auto part = [=](bool imag) {
+      return moment([=](double x, double y) {
+        const Complex z(x - xg, y - yg);
+        const Complex v = std::pow(z, p) * std::pow(std::conj(z), q);
+        return imag ? v.imag() : v.real();
+      });
+    };
+    return Complex(part(false), part(true));
+  };
+  const Complex c21 = complex_moment(2, 1), c30 = complex_moment(3, 0);
+  r.q = c30 * std::pow(std::conj(c21), 3) / std::pow(std::abs(c21), 4);
   return r;
 }
 
@@ -183,6 +201,8 @@ VectorX expected_s(const FakeSensorHost& host, const Case& c, const Pose& wMo, c
                 : f == "xn" ? an * r.xg
                 : f == "yn" ? an * r.yg
                 : f == "an" ? an
+                : f == "qx" ? r.q.real()
+                : f == "qy" ? r.q.imag()
                             : star.alpha + std::remainder(r.alpha - star.alpha, kPi));
   for (const std::string& m : kMoments) {
     const bool centred = m.rfind("mu", 0) == 0;
@@ -363,26 +383,30 @@ TEST(CameraMomentsPlugin, NormalisedFeaturesDecoupleTranslationsForAParallelTarg
     std::vector<Vector3> pts;
     for (const Vector3& p : dots()) pts.emplace_back(p.x(), p.y(), 0.0);
     host.set_target("flat_dots", SERVOSIM_GEOMETRY_POINTS, pts);
-    host.set_target("square", SERVOSIM_GEOMETRY_POLYGON,
-                    {Vector3(-0.1, -0.1, 0), Vector3(0.1, -0.1, 0), Vector3(0.1, 0.1, 0), Vector3(-0.1, 0.1, 0)});
+    std::vector<Vector3> poly;
+    for (const Vector3& p : pentagon()) poly.emplace_back(p.x(), p.y(), 0.0);
+    host.set_target("flat_poly", SERVOSIM_GEOMETRY_POLYGON, poly);
   };
   auto rng = seeded_rng(608);
   std::uniform_real_distribution<double> o(-0.2, 0.2), roll(-3.0, 3.0), depth(0.5, 1.5);
   const auto parallel_view = [&](double Z) {
     return pose_at(Vector3(o(rng) * Z, o(rng) * Z, Z), Eigen::AngleAxisd(roll(rng), Vector3::UnitZ()).toRotationMatrix());
   };
-  for (const char* target : {"square", "flat_dots"})
+  for (const char* target : {"flat_poly", "flat_dots"})
     for (int i = 0; i < 10; ++i) {
       SCOPED_TRACE(std::string(target) + ", configuration " + std::to_string(i));
       const double Z = depth(rng);
       const Pose cMo = parallel_view(Z), cdMo = parallel_view(depth(rng));
-      HostedSensor hs(plugin(), {{"target", target}, {"features", "[xn, yn, an]"}}, flat_targets,
+      HostedSensor hs(plugin(), {{"target", target}, {"features", "[xn, yn, an, qx, qy]"}}, flat_targets,
                       {Pose::Identity(), inverse(cMo), inverse(cdMo)});
       const Measurement now = hs.sensor.measure(SERVOSIM_AT_CURRENT);
       ASSERT_EQ(now.status, SERVOSIM_OK) << now.error;
       EXPECT_NEAR(now.s(2), Z, 1e-12 * Z);
-      EXPECT_TRUE(matrices_near(now.L_hat.leftCols(3), -Matrix3::Identity(), 1e-12));
-      EXPECT_TRUE(matrices_near(now.L_true.leftCols(3), -Matrix3::Identity(), 1e-12));
+      EXPECT_TRUE(matrices_near(now.L_hat.topLeftCorner(3, 3), -Matrix3::Identity(), 1e-12));
+      EXPECT_TRUE(matrices_near(now.L_true.topLeftCorner(3, 3), -Matrix3::Identity(), 1e-12));
+      const double size = now.L_hat.bottomRows(2).cwiseAbs().maxCoeff();
+      for (int c : {0, 1, 2, 5})
+        for (int r = 3; r < 5; ++r) EXPECT_NEAR(now.L_hat(r, c), 0.0, 1e-10 * size) << r << "," << c;
       expect_matches_camera_motion(hs.sensor, hs.host, kFd, kH);
     }
 }
@@ -421,6 +445,9 @@ TEST(CameraMomentsPlugin, LossOfViewIsReported) {
        "camera_moments: target 'square': image_moments: orientation alpha undefined"},
       // the camera in the square's plane: its image is a segment
       {"square", "[a, xg, yg]", Vector3(0, 0, 1), kPi / 2, "camera_moments: target 'square': "},
+      // a square seen face-on off the axis: its image is a square, centrally symmetric, c21 = 0
+      {"square", "[qx]", Vector3(0.1, 0, 1), 0.0,
+       "camera_moments: target 'square': image_moments: third-order invariants undefined"},
   };
   for (const LossCase& lc : cases) {
     SCOPED_TRACE(lc.message);
@@ -447,7 +474,7 @@ TEST(CameraMomentsPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "nowhere"}}, "camera_moments: parameter 'target': no target 'nowhere'"},
       {{{"depth", "current"}}, "missing required parameter 'target'"},
       {{{"target", "poly"}, {"features", "[a, area]"}},
-       "camera_moments: parameter 'features': expected a list of a, xg, yg, alpha, xn, yn, an, got 'area'"},
+       "camera_moments: parameter 'features': expected a list of a, xg, yg, alpha, xn, yn, an, qx, qy, got 'area'"},
       {{{"target", "poly"}, {"features", "[xg, xg]"}}, "camera_moments: parameter 'features': 'xg' is given twice"},
       {{{"target", "dots"}, {"features", "[an, xn, an]"}}, "camera_moments: parameter 'features': 'an' is given twice"},
       {{{"target", "poly"}, {"moments", "[m20, m20]"}}, "camera_moments: parameter 'moments': 'm20' is given twice"},

@@ -240,6 +240,9 @@ TEST(CameraPointsPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "square"}, {"depth", "near"}}, "expected one of: current, desired, constant, got 'near'"},
       {{{"target", "square"}, {"depth_value", "0"}}, "expected a number > 0, got '0'"},
       {{{"units", "pixels"}}, "missing required parameter 'target'"},
+      {{{"target", "nothing"}}, "camera_points: parameter 'target': no target 'nothing'"},
+      {{{"target", "square"}, {"desired_target", "nothing"}}, "camera_points: parameter 'desired_target': no target "
+                                                              "'nothing'"},
   });
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -687,6 +688,152 @@ TEST(ImageMoments, DiscreteAreaForParallelPlaneInClosedForm) {
     EXPECT_NEAR(M.area(), g.a, 1e-14 * g.a);
     EXPECT_TRUE(test::matrices_near(M.interaction_area(object_plane(cMo)), expected, 1e-13 * g.a)) << trial;
   }
+}
+
+// ------------------------------------------------------------------------
+// Third-order invariants q = c30 conj(c21)^3 / |c21|^4, s = (Re q, Im q).
+
+// q from centred moments computed here (boundary integral or sums), with
+// std::complex written out independently of the code: c21 = sum (x~ + i y~)^2
+// (x~ - i y~), c30 = sum (x~ + i y~)^3 over the points, or the same integrals.
+Eigen::Vector2d invariants_of(const Polygon& P, bool region) {
+  std::complex<double> c21, c30;
+  if (region) {
+    const Geo g = geo_of(P);
+    const double m30 = g.mu(P, 3, 0), m21 = g.mu(P, 2, 1), m12 = g.mu(P, 1, 2), m03 = g.mu(P, 0, 3);
+    // (x + iy)^2 (x - iy) = (x + iy)(x^2 + y^2); (x + iy)^3 = x^3 - 3xy^2 + i(3x^2 y - y^3)
+    c21 = {m30 + m12, m21 + m03};
+    c30 = {m30 - 3.0 * m12, 3.0 * m21 - m03};
+  } else {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (const auto& p : P) c += p / static_cast<double>(P.size());
+    for (const auto& p : P) {
+      const std::complex<double> z(p.x() - c.x(), p.y() - c.y());
+      c21 += z * z * std::conj(z);
+      c30 += z * z * z;
+    }
+  }
+  const std::complex<double> q = c30 * std::pow(std::conj(c21), 3) / std::pow(std::abs(c21), 4);
+  return {q.real(), q.imag()};
+}
+
+// L of (qx, qy) against central differences, region and points, 25 seeded
+// tilted poses each (as NormalisedFeaturesMatchFiniteDifferences); s within
+// 1e-10 relative to |q|; each row of L within 1e-6 * max|row| + 1e-12.
+TEST(ImageMoments, ThirdOrderInvariantsMatchFiniteDifferences) {
+  for (bool region : {true, false}) {
+    auto rng = test::seeded_rng(region ? 14 : 15);
+    double worst = 0.0;
+    for (int trial = 0; trial < 25; ++trial) {
+      SCOPED_TRACE(std::string(region ? "region" : "points") + ", trial " + std::to_string(trial));
+      const std::vector<Vector3> oX =
+          region ? random_planar_polygon(rng, 4 + trial % 4) : random_planar_points(rng, 5 + trial % 4);
+      const Pose cMo = test::random_viewing_pose(rng);
+      const Polygon image = project_all(cMo, oX);
+      const Moments M = region ? Moments::of_polygon(image, 4) : Moments::of_points(image, 4);
+      const Feature<2> f = M.third_order_invariants(object_plane(cMo));
+      const Eigen::Vector2d s0 = invariants_of(image, region);
+      EXPECT_TRUE(test::matrices_near(f.s, s0, 1e-10 * s0.norm()));
+      const auto s_of_pose = [&](const Pose& pose) -> VectorX { return invariants_of(project_all(pose, oX), region); };
+      const MatrixX L_fd = test::numerical_interaction(s_of_pose, cMo, kH);
+      EXPECT_TRUE(rows_near(f.L, L_fd, kRel, kAbs));
+      for (int r = 0; r < 2; ++r)
+        worst = std::max(worst, (f.L.row(r) - L_fd.row(r)).cwiseAbs().maxCoeff() / L_fd.row(r).cwiseAbs().maxCoeff());
+    }
+    std::printf("[ info ] %s: worst |L - L_fd| / max|L_fd row| = %.2e\n", region ? "region" : "points", worst);
+  }
+}
+
+// q does not change under a similarity of the image (translation, rotation,
+// scaling: relative 1e-9, the rounding of centred moments of order 3 formed
+// from raw ones off the optical axis, amplified where |c21| is small), so for an object plane parallel to the image
+// (A = B = 0) L = (0, 0, 0, *, *, 0): formula within 1e-10 * max|L|,
+// central differences with h = 1e-4 within 1e-6 * max|L| (q is a ratio of
+// small third-order moments: its rounding, ~1e-12 |q|, over h = 1e-6 would
+// be ~1e-6; truncation at h = 1e-4 is ~1e-8). A wrong translation or wz
+// term is O(max|L|) for a tilted plane. Region and points, 20 each.
+TEST(ImageMoments, ThirdOrderInvariantsMoveOnlyWithWxWyForParallelPlane) {
+  for (bool region : {true, false}) {
+    auto rng = test::seeded_rng(region ? 16 : 17);
+    std::uniform_real_distribution<double> o(-0.3, 0.3), roll(-3.0, 3.0), depth(0.4, 1.4), scale(0.5, 2.0);
+    double worst_value = 0.0, worst_formula = 0.0, worst_fd = 0.0;
+    for (int trial = 0; trial < 20; ++trial) {
+      SCOPED_TRACE(std::string(region ? "region" : "points") + ", trial " + std::to_string(trial));
+      const std::vector<Vector3> oX = region ? random_planar_polygon(rng, 6) : random_planar_points(rng, 6);
+      const double Z = depth(rng);
+      Pose cMo = Pose::Identity();
+      cMo.linear() = Eigen::AngleAxisd(roll(rng), Vector3::UnitZ()).toRotationMatrix();
+      cMo.translation() = Vector3(o(rng) * Z, o(rng) * Z, Z);
+      const Polygon image = project_all(cMo, oX);
+      const Eigen::Vector2d q = invariants_of(image, region);
+      const double phi = roll(rng), k = scale(rng);
+      const Eigen::Vector2d t(o(rng), o(rng));
+      Polygon moved;
+      for (const auto& p : image) moved.push_back(k * Eigen::Rotation2Dd(phi).toRotationMatrix() * p + t);
+      const Moments M = region ? Moments::of_polygon(image, 4) : Moments::of_points(image, 4);
+      const Moments Mm = region ? Moments::of_polygon(moved, 4) : Moments::of_points(moved, 4);
+      const InverseDepthPlane plane = object_plane(cMo);
+      EXPECT_TRUE(test::matrices_near(Mm.third_order_invariants(plane).s, q, 1e-9 * q.norm()));
+      worst_value = std::max(worst_value, (Mm.third_order_invariants(plane).s - q).norm() / q.norm());
+      const Feature<2> f = M.third_order_invariants(plane);
+      const double size = f.L.cwiseAbs().maxCoeff();
+      for (int c : {0, 1, 2, 5})
+        for (int r = 0; r < 2; ++r) EXPECT_NEAR(f.L(r, c), 0.0, 1e-10 * size) << r << "," << c;
+      const auto s_of_pose = [&](const Pose& pose) -> VectorX { return invariants_of(project_all(pose, oX), region); };
+      const MatrixX L_fd = test::numerical_interaction(s_of_pose, cMo, 1e-4);
+      for (int c : {0, 1, 2, 5})
+        for (int r = 0; r < 2; ++r) EXPECT_NEAR(L_fd(r, c), 0.0, 1e-6 * size) << r << "," << c;
+      for (int c : {0, 1, 2, 5}) {
+        worst_formula = std::max(worst_formula, f.L.col(c).cwiseAbs().maxCoeff() / size);
+        worst_fd = std::max(worst_fd, L_fd.col(c).cwiseAbs().maxCoeff() / size);
+      }
+    }
+    std::printf("[ info ] %s: worst |q(similar image) - q| / |q| = %.2e; |L(v, wz)| / max|L|: formula %.2e, "
+                "finite differences %.2e\n",
+                region ? "region" : "points", worst_value, worst_formula, worst_fd);
+  }
+}
+
+// The free function is the chain rule: central differences of q along each
+// column of a given L of (mu30, mu21, mu12, mu03), tolerance 1e-7 * max|L|.
+TEST(ImageMoments, ThirdOrderInvariantsAreTheChainRule) {
+  auto rng = test::seeded_rng(18);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector4d mu3(u(rng), u(rng), u(rng), u(rng));
+    Eigen::Matrix<double, 4, 6> L;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 6; ++c) L(r, c) = u(rng);
+    const auto q_of = [](const Eigen::Vector4d& m) {
+      const std::complex<double> c21(m(0) + m(2), m(1) + m(3)), c30(m(0) - 3.0 * m(2), 3.0 * m(1) - m(3));
+      const std::complex<double> q = c30 * std::pow(std::conj(c21), 3) / std::pow(std::abs(c21), 4);
+      return Eigen::Vector2d(q.real(), q.imag());
+    };
+    const Feature<2> f = third_order_invariants(mu3, L);
+    EXPECT_TRUE(test::matrices_near(f.s, q_of(mu3), 1e-12 * q_of(mu3).norm()));
+    const double h = 1e-6;
+    MatrixX L_fd(2, 6);
+    for (int c = 0; c < 6; ++c) L_fd.col(c) = (q_of(mu3 + h * L.col(c)) - q_of(mu3 - h * L.col(c))) / (2 * h);
+    EXPECT_TRUE(test::matrices_near(f.L, L_fd, 1e-7 * std::max(1.0, L_fd.cwiseAbs().maxCoeff()))) << trial;
+  }
+}
+
+// Undefined for a centrally symmetric object (c21 = 0) and with too low an order.
+TEST(ImageMoments, ThirdOrderInvariantsNeedAnAsymmetricObjectAndOrder4) {
+  const InverseDepthPlane plane = InverseDepthPlane::fronto_parallel(1.0);
+  const Polygon rectangle = {{0.1, 0.1}, {0.4, 0.1}, {0.4, 0.3}, {0.1, 0.3}};
+  std::string m = invalid_argument_message([&] { Moments::of_polygon(rectangle, 4).third_order_invariants(plane); });
+  EXPECT_NE(m.find("third-order invariants undefined"), std::string::npos) << m;
+  m = invalid_argument_message([&] { Moments::of_points(rectangle, 4).third_order_invariants(plane); });
+  EXPECT_NE(m.find("third-order invariants undefined"), std::string::npos) << m;
+  const Polygon P = {{0.0, 0.0}, {0.4, 0.1}, {0.3, 0.35}, {-0.1, 0.2}};
+  m = invalid_argument_message([&] { Moments::of_polygon(P, 3).third_order_invariants(plane); });
+  EXPECT_NE(m.find("needs moments of order 4"), std::string::npos) << m;
+  EXPECT_NO_THROW(Moments::of_polygon(P, 4).third_order_invariants(plane));
+  m = invalid_argument_message(
+      [] { third_order_invariants(Eigen::Vector4d(1.0, 1.0, -1.0, -1.0), Eigen::Matrix<double, 4, 6>::Zero()); });
+  EXPECT_NE(m.find("third_order_invariants"), std::string::npos) << m;
+  EXPECT_NE(m.find("must not be 0"), std::string::npos) << m;
 }
 
 // ------------------------------------------------------------------------

@@ -80,23 +80,25 @@ struct Comparison {
   }
 };
 
-// Row by row: the largest |analytic - numeric| over the row's columns,
+// Row by row: the largest |analytic - numeric| over the row's columns (the
+// columns both matrices have),
 // relative to max(|analytic row|_inf, |numeric row|_inf, floor). `floor`
 // keeps rows that are (nearly) zero from dividing by zero: errors there are
 // absolute, in the units of the features.
 inline Comparison compare(const Eigen::MatrixXd& analytic, const Eigen::MatrixXd& numeric, double floor = 1e-6) {
   Comparison out;
   const Eigen::Index k = std::min(analytic.rows(), numeric.rows());
+  const Eigen::Index cols = std::min(analytic.cols(), numeric.cols());
   for (Eigen::Index r = 0; r < k; ++r) {
     RowError e;
     e.row = static_cast<int>(r);
     e.scale = std::max({analytic.row(r).cwiseAbs().maxCoeff(), numeric.row(r).cwiseAbs().maxCoeff(), floor});
     e.error = -1.0;
-    for (int c = 0; c < 6; ++c) {
+    for (Eigen::Index c = 0; c < cols; ++c) {
       const double d = std::abs(analytic(r, c) - numeric(r, c)) / e.scale;
       if (d > e.error || std::isnan(d)) {
         e.error = std::isnan(d) ? std::numeric_limits<double>::quiet_NaN() : d;
-        e.column = c;
+        e.column = static_cast<int>(c);
         e.analytic = analytic(r, c);
         e.numeric = numeric(r, c);
         if (std::isnan(d)) break;

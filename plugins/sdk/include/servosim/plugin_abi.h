@@ -39,7 +39,9 @@
  *
  * Revisions of version 2:
  *   2.0  Every struct carries its size; creation takes servosim_create_info
- *        (with a per-instance seed); the sensor and controller tables are
+ *        (with a per-instance seed and the instance's own frame; each
+ *        parameter says whether the scene gave it or the host filled in its
+ *        default); the sensor and controller tables are
  *        pointed to, each with its own size; feature_info() replaces
  *        feature_name() / feature_period() and declares what a row is (an
  *        image point's x or y, in normalized or pixel units); measure() takes

@@ -380,8 +380,10 @@ class ControllerOutput {
 class Sensor {
  public:
   virtual ~Sensor() = default;
-  virtual int dimension() const = 0;                     // k, fixed once created
-  virtual std::string feature_name(int row) const = 0;  // 0 <= row < k
+  virtual int dimension() const = 0;  // k, fixed once created
+  // A short column name, [A-Za-z0-9_]+ (0 <= row < k); "f<row>" unless
+  // overridden. A sensor that overrides feature_info() need not override it.
+  virtual std::string feature_name(int row) const { return "f" + std::to_string(row); }
   // 2*pi for a row that is an angle, pi for an orientation modulo pi, 0 for
   // an ordinary value: the host wraps s - s* into (-period/2, period/2].
   virtual double feature_period(int /*row*/) const { return 0.0; }

@@ -20,6 +20,7 @@
 
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -293,7 +294,7 @@ class SensorUnderTest {
   // Throws std::runtime_error with the plugin's message if create() refuses.
   SensorUnderTest(const servosim_plugin& plugin, const FakeHost& host, const Params& params,
                   const std::string& name = "sensor", uint64_t seed = 0)
-      : plugin_(plugin) {
+      : plugin_(plugin), host_(host) {
     if (plugin.kind != SERVOSIM_KIND_SENSOR) throw std::runtime_error("testkit: not a sensor plugin");
     const CreateResult r = detail::create(plugin, host, params, &self_, name, seed);
     if (r.status != SERVOSIM_OK) throw std::runtime_error("testkit: create failed: " + r.error);
@@ -341,7 +342,9 @@ class SensorUnderTest {
 
   // measure() into fresh buffers pre-filled with garbage (1e300, valid = 7),
   // so that an entry nobody writes (neither the plugin nor its SDK) shows up.
-  Measurement measure(int32_t at = SERVOSIM_AT_CURRENT, bool for_s_star = false, bool want_L_true = true) const {
+  // The request carries the host's time and `iteration`.
+  Measurement measure(int32_t at = SERVOSIM_AT_CURRENT, bool for_s_star = false, bool want_L_true = true,
+                      int64_t iteration = -1) const {
     const int k = dimension();
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
     Eigen::VectorXd s = Eigen::VectorXd::Constant(k, 1e300);
@@ -359,7 +362,8 @@ class SensorUnderTest {
     request.struct_size = sizeof request;
     request.at = at;
     request.purpose = for_s_star ? SERVOSIM_FOR_S_STAR : SERVOSIM_FOR_S;
-    request.iteration = -1;
+    request.iteration = iteration;
+    request.time = host_.time;
     m.status = plugin_.sensor->measure(self_, &request, &out);
     if (m.status != SERVOSIM_OK) m.error = error();
     m.s = s;
@@ -376,6 +380,7 @@ class SensorUnderTest {
 
  private:
   const servosim_plugin& plugin_;
+  const FakeHost& host_;
   void* self_ = nullptr;
 };
 
@@ -433,6 +438,17 @@ inline JacobianCheck check_jacobian(const SensorUnderTest& sensor, FakeHost& hos
   return c;
 }
 
+// What a controller call carries besides s, s*, L-hat, L-hat* and lambda, as
+// the host fills it.
+struct ControllerCall {
+  double dt = 0.04;
+  double time = 0.0;
+  int64_t iteration = 0;
+  Vector6 v_applied = Vector6::Zero();  // the twist applied over the previous period
+  Eigen::VectorXd s2;                   // secondary features (k2), may be empty
+  Eigen::MatrixXd L2;                   // k2 x 6
+};
+
 // One controller instance over a FakeHost.
 class ControllerUnderTest {
  public:
@@ -453,19 +469,21 @@ class ControllerUnderTest {
     std::string error;
     Vector6 v = Vector6::Zero();
     Eigen::MatrixXd D;  // 6 x k when the controller gave it, else empty
-    int rank = -1;
-    double cond = 0.0;
+    int rank = -1;                                        // -1: not reported
+    double cond = std::numeric_limits<double>::quiet_NaN();  // NaN: not reported
   };
+
+  using Call = ControllerCall;
 
   // compute() on e = s - s* with L_hat (k x 6) and L_star, gain lambda.
   Result compute(const Eigen::VectorXd& s, const Eigen::VectorXd& s_star, const Eigen::MatrixXd& L_hat,
-                 const Eigen::MatrixXd& L_star, double lambda, double dt = 0.04, int64_t iteration = 0) const {
+                 const Eigen::MatrixXd& L_star, double lambda, const ControllerCall& call = {}) const {
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
     const int k = static_cast<int>(s.size());
     const Eigen::VectorXd e = s - s_star;
-    const RowMajor L = L_hat, Ls = L_star;
+    const RowMajor L = L_hat, Ls = L_star, L2 = call.L2;
     const std::vector<uint8_t> valid(static_cast<std::size_t>(k), 1);
-    const double zero[6] = {0, 0, 0, 0, 0, 0};
+    if (L2.rows() != call.s2.size()) throw std::runtime_error("testkit: L2 needs one row per secondary feature");
     servosim_controller_input in{};
     in.struct_size = sizeof in;
     in.k = k;
@@ -475,15 +493,20 @@ class ControllerUnderTest {
     in.L_hat = L.data();
     in.L_star = Ls.data();
     in.valid = valid.data();
+    in.k2 = static_cast<int32_t>(call.s2.size());
+    in.s2 = call.s2.data();
+    in.L2 = L2.data();
     in.lambda = lambda;
-    in.dt = dt;
-    in.iteration = iteration;
-    in.v_applied = zero;
+    in.time = call.time;
+    in.dt = call.dt;
+    in.iteration = call.iteration;
+    in.v_applied = call.v_applied.data();
     Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> D(6, k);
     servosim_controller_output out{};
     out.struct_size = sizeof out;
     out.D = D.data();
     out.rank = -1;
+    out.cond = std::numeric_limits<double>::quiet_NaN();
     Result r;
     r.status = plugin_.controller->compute(self_, &in, &out);
     if (r.status != SERVOSIM_OK) {
