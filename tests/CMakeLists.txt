@@ -42,6 +42,7 @@ add_subdirectory(host)
 add_subdirectory(plugins)
 add_subdirectory(sensors)
 add_subdirectory(world)
+add_subdirectory(fuzz)
 
 if(SERVOSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)

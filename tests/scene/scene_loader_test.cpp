@@ -388,7 +388,7 @@ const ErrorCase kErrorCases[] = {
      "cameras[0].initial_cMo.theta_u", "did you mean 'theta_u_deg' or 'theta_u_rad'?", "theta_u"},
     // Wrong types.
     {"GainIsAWord", "gain: 0.5", "gain: fast", "controller.gain",
-     "expected a number or a map {adaptive: {l0, linf, slope0}}, got 'fast'", "fast"},
+     "expected a number or a map {adaptive: {l0, linf, slope0, of}}, got 'fast'", "fast"},
     {"QuotedNumber", "fx: 800", "fx: \"800\"", "cameras[0].intrinsics.fx",
      "expected a number, got the quoted string \"800\"", "\"800\""},
     {"TargetsNotAList", "targets:\n  - name: square\n    body: target\n    points: [[0, 0, 0]]\n", "targets: 3\n", "targets", "expected a list of targets, got '3'", "3"},
@@ -582,7 +582,7 @@ const ErrorCase kErrorCases[] = {
     {"MissingPluginDir", "  gain: 0.5\n", "  gain: 0.5\nplugin_path: [no/such/dir]\n", "plugin_path[0]",
      "no directory 'no/such/dir'", "no/such/dir"},
     // YAML itself.
-    {"DuplicateYamlKey", "  gain: 0.5\n", "  gain: 0.5\n  gain: 0.7\n", "", "duplicate key 'gain' (first at 20:3)",
+    {"DuplicateYamlKey", "  gain: 0.5\n", "  gain: 0.5\n  gain: 0.7\n", "controller.gain", "duplicate key 'gain' (first at 20:3)",
      "gain", 1},
     {"SyntaxError", "fx: 800, fy", "fx: [800, fy", "", "YAML syntax error", "}\n    relative_to"},
     {"TwoDocuments", "  gain: 0.5\n", "  gain: 0.5\n---\nname: other\n", "", "one YAML document", "name: other"},
@@ -599,7 +599,7 @@ TEST(SceneLoader, ErrorOnSmallYamlAtExactLineAndColumn) {
       "  plugin: regulator\n"
       "  gain:  fast\n";
   const SceneError e = load_error(yaml, "scenes/x.yaml");
-  EXPECT_STREQ(e.what(), "scenes/x.yaml:4:10: controller.gain: expected a number or a map {adaptive: {l0, linf, slope0}}, "
+  EXPECT_STREQ(e.what(), "scenes/x.yaml:4:10: controller.gain: expected a number or a map {adaptive: {l0, linf, slope0, of}}, "
                          "got 'fast'");
 }
 

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "servosim/scene/scene_error.hpp"
 
@@ -27,6 +29,32 @@ TEST(SceneError, KeepsItsPartsAndComposesWhat) {
   EXPECT_STREQ(whole_file.what(), "a.yaml: no such file");
   const std::runtime_error& base = e;  // catchable as a runtime_error
   EXPECT_NE(std::string(base.what()).find("controller.gain"), std::string::npos);
+}
+
+TEST(SceneError, IncludeNotesFollowOnePerLineAtMostNineShown) {
+  const SceneError e(SourceMark{"common/w.yaml", 3, 5}, "seed", "expected an integer",
+                     {SourceMark{"b.yaml", 1, 10}, SourceMark{"top.yaml", 2, 10}});
+  EXPECT_STREQ(e.what(), "common/w.yaml:3:5: seed: expected an integer\n  included from b.yaml:1:10\n"
+                         "  included from top.yaml:2:10");
+  std::vector<SourceMark> chain;
+  for (int i = 0; i < 15; ++i) chain.push_back(SourceMark{"f" + std::to_string(i) + ".yaml", 1, 10});
+  const std::string long_chain = SceneError(SourceMark{"x.yaml", 1, 1}, "", "d", chain).what();
+  EXPECT_NE(long_chain.find("included from f7.yaml:1:10\n  ... (6 more)\n  included from f14.yaml:1:10"),
+            std::string::npos)
+      << long_chain;
+  EXPECT_EQ(long_chain.find("f8.yaml"), std::string::npos);
+}
+
+TEST(SceneError, WhatANodeHoldsIsEscapedInEveryPart) {
+  // Whatever reaches a SceneError, its message prints as text: control
+  // characters (but the detail's newlines) and bytes that are not UTF-8 as
+  // \xNN, the key path cut.
+  const SceneError e(SourceMark{"a\x1b[31m.yaml", 1, 2}, "k\x01" + std::string(300, 'k'), "got '\xff\t'");
+  const std::string what = e.what();
+  EXPECT_EQ(what.rfind("a\\x1B[31m.yaml:1:2: k\\x01kkk", 0), 0u) << what;
+  EXPECT_NE(what.find("...: got '\\xFF\\x09'"), std::string::npos) << what;
+  EXPECT_EQ(e.detail(), "got '\\xFF\\x09'");
+  EXPECT_LT(e.key().size(), 200u);
 }
 
 TEST(Gain, ConstantIgnoresTheError) {

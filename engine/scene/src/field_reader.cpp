@@ -220,6 +220,13 @@ double read_positive(const YamlNode& node, const std::string& path) {
 }
 
 std::string format_bound(double value) {
+  // 1e4, not 10000: a power of ten (or a small multiple) reads better so.
+  if (std::abs(value) >= 1000.0) {
+    const int exponent = static_cast<int>(std::floor(std::log10(std::abs(value))));
+    const double mantissa = value / std::pow(10.0, exponent);
+    if (std::abs(mantissa - std::round(mantissa)) < 1e-9)
+      return std::to_string(static_cast<long>(std::round(mantissa))) + "e" + std::to_string(exponent);
+  }
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", value);
   std::string out = buf;
@@ -234,8 +241,11 @@ std::string format_bound(double value) {
 
 namespace {
 
-std::string range_text(double low, double high, const std::string& unit) {
-  return "a number in [" + format_bound(low) + ", " + format_bound(high) + "]" + (unit.empty() ? "" : " " + unit);
+// "[low, high]", or "(0, high]" for a positive number.
+std::string range_text(double low, double high, const std::string& unit, bool positive = false) {
+  const bool open = positive && low == 0.0;
+  return std::string("a number in ") + (open ? "(" : "[") + format_bound(low) + ", " + format_bound(high) + "]" +
+         (unit.empty() ? "" : " " + unit);
 }
 
 }  // namespace
@@ -249,7 +259,7 @@ double read_number_in(const YamlNode& node, const std::string& path, double low,
 double read_positive_in(const YamlNode& node, const std::string& path, double low, double high,
                         const std::string& unit) {
   const double value = read_positive(node, path);
-  if (!(value >= low && value <= high)) fail_expected(node, path, range_text(low, high, unit));
+  if (!(value >= low && value <= high)) fail_expected(node, path, range_text(low, high, unit, true));
   return value;
 }
 

@@ -165,6 +165,7 @@ Shape read_shape(const YamlNode& node, const std::string& path) {
     if (const auto problem = detail::path_problem(written))
       fail(file.mark, map.path_of("file"), "expected a file name, got " + echoed(written) + ": " + *problem);
     shape.mesh_file = resolve_path(file, written);
+    shape.mesh_mark = file.mark;
     const detail::FileCheck check = detail::check_regular_file(shape.mesh_file, limits::kMaxMeshFileBytes, "a mesh file");
     if (check.problem == "no such file")
       fail(file.mark, map.path_of("file"),
@@ -522,18 +523,25 @@ Sensor read_sensor(const YamlNode& node, const std::string& path, const std::vec
 Gain read_gain(const YamlNode& node, const std::string& path) {
   Gain gain;
   if (node.kind != YamlNode::Kind::Map) {
-    if (!detail::parse_number(node)) fail_expected(node, path, "a number or a map {adaptive: {l0, linf, slope0}}");
+    if (!detail::parse_number(node)) fail_expected(node, path, "a number or a map {adaptive: {l0, linf, slope0, of}}");
     gain.constant = read_positive(node, path);
     return gain;
   }
   const MapView map(node, path, {"adaptive"});
   const YamlNode& adaptive = map.require("adaptive");
-  const MapView a(adaptive, map.path_of("adaptive"), {"l0", "linf", "slope0"});
+  const MapView a(adaptive, map.path_of("adaptive"), {"l0", "linf", "slope0", "of"});
   gain.adaptive = true;
   const YamlNode& l0 = a.require("l0");
   gain.l0 = read_positive(l0, a.path_of("l0"));
   gain.linf = read_positive(a.require("linf"), a.path_of("linf"));
   gain.slope0 = read_positive(a.require("slope0"), a.path_of("slope0"));
+  if (const YamlNode* of = a.find("of")) {
+    const std::string text = read_string(*of, a.path_of("of"));
+    if (text == "velocity") gain.on_velocity = true;
+    else if (text != "error")
+      fail_expected(*of, a.path_of("of"),
+                    "'error' (lambda of |s - s*|) or 'velocity' (lambda of |D (s - s*)|_inf, as ViSP's vpServo)");
+  }
   if (!(gain.l0 > gain.linf))
     fail(l0.mark, a.path_of("l0"),
          "expected l0 = lambda(0) > linf = lambda(inf), got l0 = " + format_number(gain.l0) +
@@ -626,6 +634,19 @@ Output read_output(const YamlNode& node, const std::string& path) {
 
 // ---- the whole scene ----------------------------------------------------------
 
+// The scene's name also names its default output folder, out/<name>: it is
+// one folder name, free text otherwise (plot titles).
+std::string read_scene_name(const YamlNode& node) {
+  const std::string name = read_string(node, "name");
+  if (name.size() > static_cast<std::size_t>(limits::kMaxNameLength))
+    fail_expected(node, "name", "a name of at most " + std::to_string(limits::kMaxNameLength) +
+                                    " characters (this one has " + std::to_string(name.size()) + ")");
+  if (name == "." || name == ".." || name.find_first_of("/\\") != std::string::npos)
+    fail_expected(node, "name", "a name that can be a folder name (it names the default output folder out/<name>): "
+                                "no '/' or '\\', not '.' or '..'");
+  return name;
+}
+
 Scene build_scene(const YamlNode& root, const std::string& file) {
   const MapView map(root, "",
                     {"include", "name", "seed", "world", "targets", "cameras", "frames", "sensors", "controller",
@@ -636,7 +657,7 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
   scene.file = absolute.string();
   scene.directory = absolute.parent_path().string();
   scene.name = absolute.stem().string();
-  if (const YamlNode* name = map.find("name")) scene.name = read_string(*name, "name");
+  if (const YamlNode* name = map.find("name")) scene.name = read_scene_name(*name);
   if (const YamlNode* seed = map.find("seed"))
     scene.seed = static_cast<unsigned>(read_integer(*seed, "seed", 0, std::numeric_limits<unsigned>::max()));
 

@@ -90,7 +90,8 @@ std::string syntax_words(const std::string& msg) {
       {E::FLOW_END, "a closing ']' or '}' without its opening bracket"},
       {E::BLOCK_ENTRY, "a list entry '- ' where none can be (check the indentation)"},
       {E::MAP_KEY, "a map key where none can be (check the indentation)"},
-      {E::MAP_VALUE, "a ':' where no map value can be (check the indentation, or quote a value holding ': ')"},
+      {E::MAP_VALUE, "a ':' where no map value can be (check the indentation; quote a value holding ': '; a key "
+                     "is at most 1024 characters)"},
       {E::ALIAS_NOT_FOUND, "a '*' without an alias name after it"},
       {E::ANCHOR_NOT_FOUND, "a '&' without an anchor name after it"},
       {E::CHAR_IN_ALIAS, "a character that an alias name cannot hold"},
@@ -128,8 +129,8 @@ std::string syntax_words(const std::string& msg) {
                        " YAML values in the scene (an alias expanding too far?)");
 }
 
-[[noreturn]] void too_deep(const SourceMark& mark) {
-  throw SceneError(mark, "", "lists and maps nested deeper than " + std::to_string(limits::kMaxNesting) + " levels");
+[[noreturn]] void too_deep(const SourceMark& mark, const std::string& path = "") {
+  throw SceneError(mark, path, "lists and maps nested deeper than " + std::to_string(limits::kMaxNesting) + " levels");
 }
 
 // Thrown by DocumentProbe to stop the parser at a second document.
@@ -182,7 +183,7 @@ class TreeBuilder final : public YAML::EventHandler {
     if (found == anchors_.end())
       throw SceneError(at, "", "an alias (*name) inside the value its anchor (&name) names: it would never end");
     const Anchored& a = found->second;
-    if (depth() + a.height > limits::kMaxNesting) too_deep(at);
+    if (depth() + a.height > limits::kMaxNesting) too_deep(at, path_here(depth()));
     count(a.count, at);
     add(YamlNode(a.node), 0, a.count, a.height);
   }
@@ -193,11 +194,19 @@ class TreeBuilder final : public YAML::EventHandler {
     node.kind = YamlNode::Kind::Scalar;
     node.mark = mark_of(mark);
     count(1, node.mark);
+    const bool key = !stack_.empty() && stack_.back().node.kind == YamlNode::Kind::Map && !stack_.back().has_key;
+    if (value.size() > limits::kMaxScalarBytes)
+      throw SceneError(node.mark, key ? path_here(depth() - 1) : path_here(depth()),
+                       std::string("expected ") + (key ? "a key" : "a value") + " of at most " +
+                           std::to_string(limits::kMaxScalarBytes) + " bytes, got one of " +
+                           std::to_string(value.size()) + ": " + echoed(value));
     const std::size_t bad = find_unprintable(value);
-    if (bad != std::string::npos)
-      throw SceneError(node.mark, "",
-                       "expected text without control characters or bytes that are not UTF-8, got " +
-                           echoed(value) + " (byte " + std::to_string(bad + 1) + ")");
+    if (bad != std::string::npos) {
+      throw SceneError(node.mark, key ? path_here(depth() - 1) : path_here(depth()),
+                       std::string("expected ") + (key ? "a key" : "text") +
+                           " without control characters or bytes that are not UTF-8, got " + echoed(value) +
+                           " (byte " + std::to_string(bad + 1) + ")");
+    }
     node.scalar = value;
     node.plain = tag == "?";
     add(std::move(node), anchor, 1, 0);
@@ -233,6 +242,23 @@ class TreeBuilder final : public YAML::EventHandler {
 
   int depth() const { return static_cast<int>(stack_.size()); }
 
+  // The key path ("cameras[0].intrinsics") of the node the first `levels`
+  // open nodes lead to: where an error found while parsing is.
+  std::string path_here(int levels) const {
+    std::string path;
+    for (int i = 0; i < levels && i < depth(); ++i) {
+      const Open& o = stack_[static_cast<std::size_t>(i)];
+      if (o.node.kind == YamlNode::Kind::Sequence) {
+        path += "[" + std::to_string(o.node.items.size()) + "]";
+      } else if (o.has_key) {
+        path += (path.empty() ? "" : ".") + o.key;
+      } else {
+        break;  // at a key: the path ends above it
+      }
+    }
+    return path;
+  }
+
   SourceMark mark_of(const YAML::Mark& mark) const {
     SourceMark out = to_mark(mark, file_);
     if (out.line == 0) out = stack_.empty() ? SourceMark{file_, 1, 1} : stack_.back().node.mark;
@@ -248,7 +274,7 @@ class TreeBuilder final : public YAML::EventHandler {
     Open o;
     o.node.kind = kind;
     o.node.mark = mark_of(mark);
-    if (depth() > limits::kMaxNesting) too_deep(o.node.mark);
+    if (depth() > limits::kMaxNesting) too_deep(o.node.mark, path_here(depth()));
     count(1, o.node.mark);
     o.anchor = anchor;
     stack_.push_back(std::move(o));
@@ -281,14 +307,16 @@ class TreeBuilder final : public YAML::EventHandler {
     }
     if (!parent.has_key) {
       if (node.kind != YamlNode::Kind::Scalar)
-        throw SceneError(node.mark, "", "map keys must be plain strings, got " +
+        throw SceneError(node.mark, path_here(depth() - 1), "map keys must be plain strings, got " +
                                             std::string(node.kind == YamlNode::Kind::Null ? "an empty key"
                                                                                           : "a non-scalar key"));
       const auto [where, inserted] = parent.seen.emplace(node.scalar, node.mark);
-      if (!inserted)
-        throw SceneError(node.mark, "", "duplicate key " + echoed(node.scalar) + " (first at " +
+      if (!inserted) {
+        const std::string above = path_here(depth() - 1);
+        throw SceneError(node.mark, above.empty() ? node.scalar : above + "." + node.scalar, "duplicate key " + echoed(node.scalar) + " (first at " +
                                             std::to_string(where->second.line) + ":" +
                                             std::to_string(where->second.column) + ")");
+      }
       parent.key = std::move(node.scalar);
       parent.key_mark = node.mark;
       parent.has_key = true;
@@ -324,7 +352,7 @@ YamlNode parse_document(const std::string& text, const std::string& file, Budget
       parser.HandleNextDocument(probe);
     } catch (const SecondDocument& second) {
       throw SceneError(to_mark(second.mark, file), "",
-                       "a scene file holds one YAML document, and a second one starts here (after a '---')");
+                       "a scene file holds one YAML document, and a second one starts here");
     }
   } catch (const SceneError&) {
     throw;
@@ -338,7 +366,9 @@ YamlNode parse_document(const std::string& text, const std::string& file, Budget
   } catch (const std::exception&) {
     throw SceneError(SourceMark{file, 1, 1}, "", "YAML syntax error: the file cannot be read as YAML");
   }
-  return builder.take_root();
+  YamlNode root = builder.take_root();
+  if (root.kind == YamlNode::Kind::Null) root.mark = SourceMark{file, 1, 1};  // "~" alone: an empty file
+  return root;
 }
 
 std::string describe_kind(const YamlNode& node) {

@@ -4,6 +4,7 @@
 // is refused at its line rather than run.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace servosim::scene::limits {
@@ -21,7 +22,8 @@ constexpr std::uintmax_t kMaxPathBytes = 4096;            // a path as written o
 // ---- YAML -------------------------------------------------------------------
 constexpr int kMaxNesting = 64;         // levels of lists and maps
 constexpr long kMaxYamlNodes = 250'000;  // nodes of a scene and its includes, aliases expanded
-constexpr int kMaxNameLength = 128;     // a name of a body, target, camera, frame, sensor or plugin
+constexpr int kMaxNameLength = 128;     // a name of a body, target, camera, frame, sensor or plugin; the scene's name
+constexpr std::size_t kMaxScalarBytes = 4096;  // a key or a value (a path at most, kMaxPathBytes)
 
 // ---- numbers ----------------------------------------------------------------
 // Every number lies in the doubles' normal range: a value that overflows

@@ -29,6 +29,7 @@ struct Shape {
   double radius = 0.0;                // sphere, cylinder
   double height = 0.0;                // cylinder
   std::string mesh_file;              // mesh, absolute path
+  SourceMark mesh_mark;               // mesh: of the `file:` value, where a mesh that cannot be read points
   double scale = 1.0;                 // mesh
 };
 
@@ -121,7 +122,11 @@ struct Gain {
   bool adaptive = false;
   double constant = 0.5;
   double l0 = 0.0, linf = 0.0, slope0 = 0.0;  // adaptive
-  // lambda(|e|) = (l0 - linf) exp(-slope0 |e| / (l0 - linf)) + linf
+  // What the adaptive gain is a function of: |s - s*| (false), or the infinity
+  // norm of the law's pre-gain velocity |D (s - s*)|_inf (true, ViSP's vpServo;
+  // the controller evaluates it).
+  bool on_velocity = false;
+  // lambda(x) = (l0 - linf) exp(-slope0 x / (l0 - linf)) + linf, x = |e|
   double at(double error_norm) const;
 };
 

@@ -1,0 +1,69 @@
+// The loader in process, on many more variants than the command can afford:
+// every variant gives a Scene or a SceneError (no other exception, no crash,
+// no hang), and every SceneError has a line and a column, our words only,
+// escaped values and well-formed include notes.
+//
+// SERVOSIM_FUZZ_SEED and SERVOSIM_FUZZ_LOADER_VARIANTS override seed and size;
+// SERVOSIM_FUZZ_KEEP_GOING=1 reports every failing variant, not the first.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <typeinfo>
+
+#include "fuzz_checks.hpp"
+#include "scene_mutator.hpp"
+#include "servosim/scene/scene_loader.hpp"
+
+namespace servosim::fuzz {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::uint64_t env_number(const char* name, std::uint64_t fallback) {
+  const char* value = std::getenv(name);
+  return value != nullptr && *value != '\0' ? std::strtoull(value, nullptr, 10) : fallback;
+}
+
+TEST(SceneLoaderFuzz, EveryVariantGivesASceneOrAMarkedSceneError) {
+  const std::vector<SeedScene> seeds = load_seed_scenes(SERVOSIM_SOURCE_DIR);
+  const std::uint64_t seed = env_number("SERVOSIM_FUZZ_SEED", 20240611) + 1;
+  const std::size_t count = env_number("SERVOSIM_FUZZ_LOADER_VARIANTS", 1000);
+  const bool keep_going = env_number("SERVOSIM_FUZZ_KEEP_GOING", 0) != 0;
+  const fs::path root = fs::temp_directory_path() /
+                        ("servosim_loader_fuzz_" + std::to_string(::getpid()) + "_" +
+                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  int loaded = 0, refused = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Variant v = make_variant(seeds, seed, i);
+    const fs::path dir = root / ("v" + std::to_string(i));
+    write_variant(v, dir);
+    const std::string file = (dir / v.scene).string();
+    SCOPED_TRACE(v.description + "\n--- scene:\n" + excerpt(v.files.at(v.scene)));
+    try {
+      scene::load_scene(file);
+      ++loaded;
+    } catch (const scene::SceneError& e) {
+      ++refused;
+      for (const std::string& p : scene_error_problems(e.what(), e.mark().line, e.mark().column))
+        ADD_FAILURE() << p << "\n" << excerpt(e.what(), 1000);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "threw " << typeid(e).name() << ": " << excerpt(e.what(), 500);
+    } catch (...) {
+      ADD_FAILURE() << "threw something that is not a std::exception";
+    }
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    if (::testing::Test::HasFailure() && !keep_going) break;  // one variant's report is enough to act on
+  }
+  std::error_code ec;
+  fs::remove_all(root, ec);
+  std::cout << "variants: " << count << ", loaded: " << loaded << ", refused: " << refused << "\n";
+  EXPECT_GT(refused, static_cast<int>(count / 2));
+}
+
+}  // namespace
+}  // namespace servosim::fuzz
