@@ -3,6 +3,7 @@
 // the control law, measured on the log the run wrote.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "servosim/math/linalg.hpp"
+#include "servosim/output/log_columns.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/scene/scene_loader.hpp"
 #include "servosim/vs/point_feature.hpp"
@@ -218,6 +220,65 @@ TEST(Gain, AdaptiveGainFollowsTheErrorAndSpeedsConvergence) {
   }
   EXPECT_LT(adaptive.result.summary.iterations, constant.result.summary.iterations / 2);
 }
+
+// ViSP's adaptive-gain tutorial (tutorial-ibvs-4pts-plotter-gain-adaptive.cpp:
+// vpAdaptiveGain(4, 0.4, 30) on the 4-point square, until |e|^2 < 1e-4),
+// run with ViSP 3.7.1 (its plotter left out, vpSimulatorCamera's motion
+// written out: the velocity saturation it applies, 1 m/s and 90 deg/s, never
+// acts here) for the three interaction matrices vpServo offers. ViSP's
+// iteration count and its |e| at a few iterations are the reference;
+// scenes/square_ibvs_adaptive.yaml is the tutorial's CURRENT case.
+struct VispAdaptiveRun {
+  const char* combination;
+  int64_t converged_at;  // ViSP's "Convergence in N iterations": e(N) is the first below the threshold
+  double e_norm[4];      // |e| at iterations 0, 10, 50, 90
+};
+
+class VispAdaptiveGain : public ::testing::TestWithParam<VispAdaptiveRun> {};
+
+TEST_P(VispAdaptiveGain, ReproducesViSPsTutorial) {
+  const VispAdaptiveRun& visp = GetParam();
+  scene::Scene scene = scene::load_scene(kScenes + "square_ibvs_adaptive.yaml");
+  ASSERT_TRUE(scene.controller.gain.on_velocity);
+  for (auto& p : scene.controller.params)
+    if (p.key == "combination") p.value = visp.combination;
+  const ServoRun r = run_scene(scene);
+  ASSERT_TRUE(r.result.summary.converged) << r.result.summary.reason;
+  const auto e = column(r, "error_norm");
+  const auto iteration = column(r, "iteration");
+  ASSERT_FALSE(e.empty());
+  // Within one iteration of ViSP's count (the bar); in fact the same.
+  EXPECT_NEAR(iteration.back(), static_cast<double>(visp.converged_at), 1.0);
+  EXPECT_EQ(static_cast<int64_t>(iteration.back()), visp.converged_at);
+  const int at[4] = {0, 10, 50, 90};
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_LT(static_cast<std::size_t>(at[i]), e.size());
+    EXPECT_NEAR(e[static_cast<std::size_t>(at[i])], visp.e_norm[i], 1e-9 * visp.e_norm[i]) << "iteration " << at[i];
+  }
+  // The gain applied is lambda(x) with x = |D e|_inf = |v|_inf / lambda (v =
+  // -lambda D e), on every row; and it is not lambda(|e|).
+  const scene::Gain& g = scene.controller.gain;
+  double largest_difference = 0.0;
+  for (std::size_t row = 0; row < e.size(); ++row) {
+    const double lambda = r.result.log.at(row, "lambda");
+    double v_inf = 0.0;
+    for (const char* c : output::columns::twist) v_inf = std::max(v_inf, std::abs(r.result.log.at(row, c)));
+    EXPECT_NEAR(lambda, g.at(v_inf / lambda), 1e-12) << "row " << row;
+    largest_difference = std::max(largest_difference, std::abs(lambda - g.at(e[row])));
+  }
+  EXPECT_GT(largest_difference, 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Combinations, VispAdaptiveGain,
+    ::testing::Values(
+        VispAdaptiveRun{"current", 91, {0.46910834244102045, 0.39911042761864929, 0.19494704377110536,
+                                        0.010176631661754882}},
+        VispAdaptiveRun{"mean", 96, {0.46910834244102045, 0.4168037143484391, 0.22119154268244182,
+                                     0.021949321525851259}},
+        VispAdaptiveRun{"desired", 101, {0.46910834244102045, 0.44314023095014321, 0.27091950884353222,
+                                         0.042679277971773781}}),
+    [](const ::testing::TestParamInfo<VispAdaptiveRun>& info) { return std::string(info.param.combination); });
 
 // --- target tracking [6.101]-[6.102] ----------------------------------------
 

@@ -42,6 +42,14 @@ Simulation::Impl::Impl(std::shared_ptr<const Model> m)
   create_controller();
   sensors.measure_desired(plant, time);
   make_log();
+  const scene::Gain& g = scene.controller.gain;
+  gain.struct_size = sizeof gain;
+  gain.kind = !g.adaptive ? SERVOSIM_GAIN_CONSTANT : g.on_velocity ? SERVOSIM_GAIN_ADAPTIVE_VELOCITY
+                                                                   : SERVOSIM_GAIN_ADAPTIVE_ERROR;
+  gain.constant = g.constant;
+  gain.at_zero = g.l0;
+  gain.at_infinity = g.linf;
+  gain.slope_at_zero = g.slope0;
 }
 
 ServiceWorld Simulation::Impl::make_services() {
@@ -162,18 +170,21 @@ bool Simulation::Impl::iterate() {
   in.dt = dt;
   in.iteration = iteration;
   in.v_applied = v_applied.data();
+  in.gain = &gain;
   servosim_controller_output out{};
   out.struct_size = sizeof out;
   out.D = D.data();
   out.has_D = 0;
   out.rank = -1;
   out.cond = kNaN;
+  out.lambda = kNaN;
   const servosim_status st = controller->compute(in, out);
   if (st != SERVOSIM_OK) {
     stop({st == SERVOSIM_SINGULAR ? "singular_task" : "plugin_error", "controller: " + controller->last_error()});
     return false;
   }
   v = Eigen::Map<const Vector6>(out.v);
+  const double applied_lambda = std::isfinite(out.lambda) ? out.lambda : lambda;
   if (!v.allFinite()) {
     std::ostringstream os;
     os << "controller '" << scene.controller.plugin << "' returned a non-finite velocity at iteration " << iteration
@@ -201,7 +212,7 @@ bool Simulation::Impl::iterate() {
   row[c++] = static_cast<double>(iteration);
   row[c++] = time;
   row[c++] = error_norm;
-  row[c++] = lambda;
+  row[c++] = applied_lambda;
   for (int i = 0; i < 6; ++i) row[c++] = v(i);
   for (int i = 0; i < 3; ++i) row[c++] = wMc.translation()(i);
   for (int i = 0; i < 3; ++i) row[c++] = tu(i);
@@ -217,14 +228,14 @@ bool Simulation::Impl::iterate() {
   log_row();
 
   // --- stop checks, then the motion
-  if (auto stopped = stop_rules.after_control(iteration, error_norm, v.norm(), lambda)) {
+  if (auto stopped = stop_rules.after_control(iteration, error_norm, v.norm(), applied_lambda)) {
     stop(*stopped);
     return false;
   }
   if (!plant.apply(v, dt)) {
     std::ostringstream os;
     os << "the camera's pose would not be finite after iteration " << iteration << " (|v| = " << v.norm()
-       << ", lambda = " << lambda << "): the task diverged";
+       << ", lambda = " << applied_lambda << "): the task diverged";
     stop({"diverged", os.str()});
     return false;
   }

@@ -30,6 +30,7 @@ struct Simulation::Impl {
   std::optional<loader::PluginInstance> controller;
   StopRules stop_rules;
 
+  servosim_gain gain{};  // the scene's gain law, as controllers get it
   RowMajorD D;
   Vector6 v = Vector6::Zero();
   Vector6 v_applied = Vector6::Zero();

@@ -109,10 +109,17 @@ class HybridController : public sdk::Controller {
                          "(k2 = 0): add a sensor with role: secondary (e.g. camera_points on the point to centre)");
       secondary = centring_secondary(in.s2, in.L2, beta_);
     }
-    out.v = hybrid_velocity(task, e1, secondary, in.lambda);
     // The primary part of the law, v = -lambda W+ C (s - s*) + P (...): D = W+ C
     // (the host forms the stability product from it).
-    out.set_D(task.W_pinv * C);
+    const MatrixX D = task.W_pinv * C;
+    // An adaptive gain on the primary pre-gain velocity |D e|_inf (ViSP's vpServo) is evaluated here.
+    double lambda = in.lambda;
+    if (in.gain_on_velocity()) {
+      lambda = in.gain_at((D * in.e).lpNorm<Eigen::Infinity>());
+      out.set_lambda(lambda);
+    }
+    out.v = hybrid_velocity(task, e1, secondary, lambda);
+    out.set_D(D);
     out.set_rank(task.m, task.cond);
   }
 

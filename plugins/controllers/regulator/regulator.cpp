@@ -63,6 +63,16 @@ class RegulatorController : public sdk::Controller {
   }
 
  private:
+  // The host's lambda(|e|), or, for an adaptive gain on the pre-gain velocity
+  // (ViSP's vpServo), lambda(|D e|_inf), reported back.
+  template <typename R>
+  static double gain(const R& reg, const sdk::ControllerInput& in, sdk::ControllerOutput& out) {
+    if (!in.gain_on_velocity()) return in.lambda;
+    const double lambda = in.gain_at(reg.velocity(1.0, in.e).template lpNorm<Eigen::Infinity>());
+    out.set_lambda(lambda);
+    return lambda;
+  }
+
   template <typename R>
   void run(std::optional<R>& regulator, const sdk::ControllerInput& in, sdk::ControllerOutput& out) {
     if (!regulator || regulator->k() != in.k) {
@@ -78,14 +88,15 @@ class RegulatorController : public sdk::Controller {
     out.set_rank(reg.rank(), reg.condition_number());
     if (!regular) throw sdk::Error(SERVOSIM_SINGULAR, "regulator: " + reg.singularity_message());
     out.set_D(reg.control_matrix());  // D of v = -lambda D e: the host forms D L_s [6.79], [6.81]
+    const double lambda = gain(reg, in, out);
     if (!feedforward_) {
-      out.v = reg.velocity(in.lambda, in.e);
+      out.v = reg.velocity(lambda, in.e);
       return;
     }
     rate_.setZero(in.k);
     if (have_previous_ && in.iteration == previous_iteration_ + 1 && in.dt > 0.0)
       estimate_error_rate_into(in.e, e_previous_, in.dt, 0.5 * (L_previous_ + in.L_hat), in.v_applied, rate_);
-    out.v = reg.velocity(in.lambda, in.e, rate_);
+    out.v = reg.velocity(lambda, in.e, rate_);
     e_previous_ = in.e;
     L_previous_ = in.L_hat;
     previous_iteration_ = in.iteration;

@@ -91,8 +91,14 @@ class TrackingController : public sdk::Controller {
         rate_ = motion_.estimate();
         break;
     }
+    // An adaptive gain on the pre-gain velocity |D e|_inf (ViSP's vpServo) is evaluated here.
+    double lambda = in.lambda;
+    if (in.gain_on_velocity()) {
+      lambda = in.gain_at(reg.velocity(1.0, e_).lpNorm<Eigen::Infinity>());
+      out.set_lambda(lambda);
+    }
     // v = -C (lambda e + de/dt_hat) [6.64]; no estimate yet (I_0 = 0): the plain law.
-    out.v = rate_.size() == 0 ? reg.velocity(in.lambda, e_) : reg.velocity(in.lambda, e_, rate_);
+    out.v = rate_.size() == 0 ? reg.velocity(lambda, e_) : reg.velocity(lambda, e_, rate_);
   }
 
  private:

@@ -48,10 +48,17 @@
  *        a request that says whether it measures s or s* (s* learned at the
  *        desired pose); the sensor output says whether it holds the exact
  *        L_true; the controller output carries the control matrix D (named C
- *        in version 1) and the rank and condition number of the matrix its law
- *        is built on; cast_ray() takes and fills structs; parameters may be
- *        integer lists or choices, with numeric ranges and list lengths that
- *        the host checks before create().
+ *        in version 1) and the rank and condition number of the matrix its
+ *        law is built on; cast_ray() takes and fills structs; parameters may
+ *        be integer lists or choices, with numeric ranges and list lengths
+ *        that the host checks before create().
+ *   2.1  (2026-12) Appended: servosim_controller_input.gain, the scene's gain
+ *        law (servosim_gain: constant, adaptive on |s - s*|, or adaptive on
+ *        the law's pre-gain velocity as ViSP's vpServo evaluates it), and
+ *        servosim_controller_output.lambda, the gain the law applied (NaN:
+ *        the input's lambda). A 2.0 plugin runs unchanged (it never reads the
+ *        one, the host finds NaN in the other); a 2.1 plugin in a 2.0 host
+ *        sees no `gain` field and uses `lambda`.
  *   (version 1, 2026-12: fixed-size structs, sizes had to match exactly.)
  * ---------------------------------------------------------------------------
  *
@@ -79,7 +86,7 @@ extern "C" {
 #endif
 
 #define SERVOSIM_ABI_VERSION 2u
-#define SERVOSIM_ABI_REVISION 0u /* the latest revision this header describes: 2.0 */
+#define SERVOSIM_ABI_REVISION 1u /* the latest revision this header describes: 2.1 */
 #define SERVOSIM_ENTRY_POINT "servosim_plugin_entry"
 
 /* The size of `type` up to and including `field`. */
@@ -319,6 +326,24 @@ typedef struct servosim_sensor_api {
 
 /* --- controllers --------------------------------------------------------- */
 
+typedef enum servosim_gain_kind {
+  SERVOSIM_GAIN_CONSTANT = 0,          /* lambda = constant */
+  SERVOSIM_GAIN_ADAPTIVE_ERROR = 1,    /* lambda(|s - s*|): the input's lambda is that value */
+  SERVOSIM_GAIN_ADAPTIVE_VELOCITY = 2  /* lambda(x), x the infinity norm of the law's pre-gain velocity
+                                          D (s - s*), as ViSP's vpServo does: a controller that can evaluates it
+                                          itself (the input's lambda is then lambda(|s - s*|), a fallback) */
+} servosim_gain_kind;
+
+/* The scene's gain law: lambda(x) = (at_zero - at_infinity) exp(-slope_at_zero x / (at_zero - at_infinity))
+ * + at_infinity for the adaptive kinds (lambda(0) = at_zero, lambda(inf) = at_infinity, |lambda'(0)| =
+ * slope_at_zero), `constant` otherwise. */
+typedef struct servosim_gain {
+  uint32_t struct_size;
+  int32_t kind; /* servosim_gain_kind */
+  double constant;
+  double at_zero, at_infinity, slope_at_zero;
+} servosim_gain;
+
 typedef struct servosim_controller_input {
   uint32_t struct_size;
   int32_t k;            /* stacked primary features */
@@ -336,6 +361,7 @@ typedef struct servosim_controller_input {
   double dt;            /* control period, s */
   int64_t iteration;
   const double* v_applied; /* 6: twist applied over the previous period (zero at first) */
+  const servosim_gain* gain; /* the scene's gain law (see `lambda`) */
 } servosim_controller_input;
 
 typedef struct servosim_controller_output {
@@ -353,6 +379,10 @@ typedef struct servosim_controller_output {
    * cond = NaN before the call: left so, it logs those of the stacked L-hat. */
   int32_t rank;
   double cond;
+  /* The gain the law applied, when the controller evaluated the gain law itself
+   * (SERVOSIM_GAIN_ADAPTIVE_VELOCITY); the host sets NaN before the call and
+   * logs the input's lambda when it is left so. */
+  double lambda;
 } servosim_controller_output;
 
 typedef struct servosim_controller_api {

@@ -334,7 +334,25 @@ struct ControllerInput {
   Eigen::Map<const Vector6> v_applied;
   const servosim_controller_input& raw;
 
+  // The scene's adaptive gain is to be evaluated on the law's own pre-gain
+  // velocity, x = |D (s - s*)|_inf (ViSP's vpServo): compute x, then
+  // lambda = gain_at(x), and report it with ControllerOutput::set_lambda().
+  bool gain_on_velocity() const { return gain_ != nullptr && gain_->kind == SERVOSIM_GAIN_ADAPTIVE_VELOCITY; }
+  // The scene's gain law at x (lambda when the host gave no law).
+  double gain_at(double x) const {
+    if (gain_ == nullptr) return lambda;
+    if (gain_->kind == SERVOSIM_GAIN_CONSTANT) return gain_->constant;
+    const double span = gain_->at_zero - gain_->at_infinity;
+    if (!(span > 0.0)) return gain_->at_infinity;
+    return span * std::exp(-gain_->slope_at_zero * x / span) + gain_->at_infinity;
+  }
+
  private:
+  const servosim_gain* gain_ = SERVOSIM_HAS_FIELD(&raw, servosim_controller_input, gain) &&
+                                       raw.gain != nullptr &&
+                                       raw.gain->struct_size >= SERVOSIM_FIELD_END(servosim_gain, slope_at_zero)
+                                   ? raw.gain
+                                   : nullptr;
   static const double* zeros() {
     static const double z[6] = {0, 0, 0, 0, 0, 0};
     return z;
@@ -368,6 +386,10 @@ class ControllerOutput {
     if (!SERVOSIM_HAS_FIELD(&raw_, servosim_controller_output, cond)) return;
     raw_.rank = rank;
     raw_.cond = cond;
+  }
+  // The gain the law applied (after ControllerInput::gain_at()).
+  void set_lambda(double lambda) {
+    if (SERVOSIM_HAS_FIELD(&raw_, servosim_controller_output, lambda)) raw_.lambda = lambda;
   }
 
  private:

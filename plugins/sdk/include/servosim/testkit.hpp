@@ -447,6 +447,7 @@ struct ControllerCall {
   Vector6 v_applied = Vector6::Zero();  // the twist applied over the previous period
   Eigen::VectorXd s2;                   // secondary features (k2), may be empty
   Eigen::MatrixXd L2;                   // k2 x 6
+  std::optional<servosim_gain> gain;    // the scene's gain law (none: the input has no law, only lambda)
 };
 
 // One controller instance over a FakeHost.
@@ -471,6 +472,7 @@ class ControllerUnderTest {
     Eigen::MatrixXd D;  // 6 x k when the controller gave it, else empty
     int rank = -1;                                        // -1: not reported
     double cond = std::numeric_limits<double>::quiet_NaN();  // NaN: not reported
+    double lambda = std::numeric_limits<double>::quiet_NaN();  // the gain it applied; NaN: not reported
   };
 
   using Call = ControllerCall;
@@ -501,12 +503,19 @@ class ControllerUnderTest {
     in.dt = call.dt;
     in.iteration = call.iteration;
     in.v_applied = call.v_applied.data();
+    servosim_gain gain{};
+    if (call.gain) {
+      gain = *call.gain;
+      gain.struct_size = sizeof gain;
+      in.gain = &gain;
+    }
     Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> D(6, k);
     servosim_controller_output out{};
     out.struct_size = sizeof out;
     out.D = D.data();
     out.rank = -1;
     out.cond = std::numeric_limits<double>::quiet_NaN();
+    out.lambda = std::numeric_limits<double>::quiet_NaN();
     Result r;
     r.status = plugin_.controller->compute(self_, &in, &out);
     if (r.status != SERVOSIM_OK) {
@@ -517,6 +526,7 @@ class ControllerUnderTest {
     if (out.has_D) r.D = D;
     r.rank = out.rank;
     r.cond = out.cond;
+    r.lambda = out.lambda;
     return r;
   }
 
