@@ -12,6 +12,8 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <iostream>
 
 #include "output_dir.hpp"
@@ -227,7 +229,20 @@ int main(int argc, char** argv) {
     std::cerr << "error: out of memory\n";
     return kBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    // Every error servosim expects has its own type above, in our words; this
+    // one is a bug of ours, not of the input. The library's own text is shown
+    // only on request (it means nothing to a user).
+    std::cerr << "error: servosim failed in a way it does not expect (a bug: please report it with the scene "
+                 "and the command)";
+    if (const char* debug = std::getenv("SERVOSIM_DEBUG"); debug != nullptr && *debug != '\0') {
+      std::string what = std::string(e.what()).substr(0, 400);
+      for (char& c : what)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+      std::cerr << ": " << what;
+    } else {
+      std::cerr << "; SERVOSIM_DEBUG=1 shows what failed";
+    }
+    std::cerr << "\n";
     return kBadInput;
   }
   return kBadInput;

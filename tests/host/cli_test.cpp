@@ -99,6 +99,48 @@ TEST(Cli, BadSceneExitsTwoWithFileLineAndColumn) {
   }
 }
 
+// A mesh that assimp cannot use is the scene's error, marked at the shape's
+// `file:` value, in our words (no assimp text).
+TEST(Cli, AnUnreadableMeshIsMarkedAtItsFileValue) {
+  const fs::path dir = fresh_dir("mesh");
+  fs::create_directories(dir);
+  std::ofstream(dir / "garbage.obj") << "\x01\x02 this is not a mesh\n";
+  std::ofstream(dir / "points.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\n";
+  std::ofstream(dir / "rock.xyz") << "1 2 3\n";
+  struct Case {
+    const char* file;
+    const char* expect;
+  };
+  for (const Case& c : {Case{"garbage.obj", "holds no mesh"}, Case{"points.obj", "has no triangles"},
+                        Case{"rock.xyz", "expected a mesh file of a format servosim reads"}}) {
+    const fs::path scene = dir / "mesh.yaml";
+    std::ofstream(scene) << "world:\n"
+                         << "  bodies:\n"
+                         << "    - name: target\n"
+                         << "      shape: {type: box, size: [0.3, 0.3, 0.005]}\n"
+                         << "    - name: rock\n"
+                         << "      pose: {translation: [1, 0, 0]}\n"
+                         << "      shape: {type: mesh, file: " << c.file << "}\n"
+                         << "targets: [{name: square, body: target, points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], "
+                            "[0.1, 0.1, 0], [-0.1, 0.1, 0]]}]\n"
+                         << "cameras:\n"
+                         << "  - name: camera\n"
+                         << "    intrinsics: {fx: 800, fy: 800, cx: 320, cy: 240, width: 640, height: 480}\n"
+                         << "    relative_to: target\n"
+                         << "    initial_cMo: {translation: [0.15, -0.1, 1.0], theta_u_deg: [10, -10, 50]}\n"
+                         << "    desired_cMo: {translation: [0, 0, 0.75]}\n"
+                         << "sensors: [{name: p, plugin: camera_points, camera: camera, params: {target: square}}]\n"
+                         << "controller: {plugin: regulator, gain: 0.5}\n";
+    const Result r = servosim("check " + scene.string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_EQ(r.output.rfind("error: " + scene.string() + ":7:33: world.bodies[1].shape.file: ", 0), 0u) << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("(body 'rock')"), std::string::npos) << r.output;
+    for (const char* library : {"Unable to open", "assimp", "Assimp", "OBJ", "No suitable reader"})
+      EXPECT_EQ(r.output.find(library), std::string::npos) << r.output;
+  }
+}
+
 TEST(Cli, UnknownPluginExitsTwo) {
   const fs::path dir = fresh_dir("unknown");
   fs::create_directories(dir);

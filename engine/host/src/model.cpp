@@ -1,6 +1,7 @@
 #include "servosim/host/model.hpp"
 
 #include "servosim/loader/plugin_error.hpp"
+#include "servosim/scene/scene_error.hpp"
 #include "servosim/world/world_model.hpp"
 
 namespace servosim::host {
@@ -80,7 +81,9 @@ Model::Model(scene::Scene scene, const loader::PluginRegistry& registry) : scene
   if (!primary) throw SetupError(scene_.file + ": no primary sensor: nothing to regulate");
   try {
     world_ = std::make_shared<const world::WorldModel>(scene_);
-  } catch (const std::exception& e) {  // a mesh that cannot be read names the body and the file
+  } catch (const scene::SceneError&) {  // a mesh that cannot be used: marked at the shape's `file:`
+    throw;
+  } catch (const std::exception& e) {
     throw SetupError(scene_.file + ": " + e.what());
   }
   const scene::Controller& c = scene_.controller;

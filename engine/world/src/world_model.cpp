@@ -4,19 +4,35 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <filesystem>
 #include <stdexcept>
+#include <string>
+
+#include "servosim/scene/scene_error.hpp"
 
 namespace servosim::world {
 
 namespace {
 
-std::shared_ptr<const MeshData> read_mesh(const scene::Shape& shape, const std::string& body_name) {
+// A mesh that cannot be used is the scene's error, at the shape's `file:`
+// value (key: its path), said in our words (assimp's own text is not shown).
+std::shared_ptr<const MeshData> read_mesh(const scene::Shape& shape, const std::string& key,
+                                          const std::string& body_name) {
+  const std::string shown = "'" + shape.mesh_file + "' (body '" + body_name + "')";
   Assimp::Importer importer;
+  const std::string extension = std::filesystem::path(shape.mesh_file).extension().string();
+  if (extension.empty() || !importer.IsExtensionSupported(extension))
+    throw scene::SceneError(shape.mesh_mark, key,
+                            "expected a mesh file of a format servosim reads (by its extension: .obj, .stl, .ply, "
+                            ".dae, .gltf, .glb, .off, .3ds, ...), got " + shown);
   const aiScene* ai = importer.ReadFile(shape.mesh_file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
-  if (ai == nullptr || ai->mNumMeshes == 0) {
-    const std::string why = ai == nullptr ? importer.GetErrorString() : "it holds no mesh";
-    throw std::runtime_error("body '" + body_name + "': cannot load mesh '" + shape.mesh_file + "': " + why);
-  }
+  if (ai == nullptr)
+    throw scene::SceneError(shape.mesh_mark, key,
+                            "expected a mesh file, got " + shown + ", which cannot be read as a " + extension +
+                                " mesh (truncated or not of that format?)");
+  if (ai->mNumMeshes == 0)
+    throw scene::SceneError(shape.mesh_mark, key, "expected a mesh file with triangles, got " + shown +
+                                                      ", which holds no mesh");
   auto mesh = std::make_shared<MeshData>();
   mesh->file = shape.mesh_file;
   for (unsigned m = 0; m < ai->mNumMeshes; ++m) {
@@ -32,7 +48,8 @@ std::shared_ptr<const MeshData> read_mesh(const scene::Shape& shape, const std::
   }
   // Bullet cannot build a tree over no triangles (it crashes).
   if (mesh->vertices.empty())
-    throw std::runtime_error("body '" + body_name + "': mesh '" + shape.mesh_file + "' has no triangles");
+    throw scene::SceneError(shape.mesh_mark, key, "expected a mesh file with triangles, got " + shown +
+                                                      ", which has no triangles (only points or lines)");
   return mesh;
 }
 
@@ -40,7 +57,8 @@ std::shared_ptr<const MeshData> read_mesh(const scene::Shape& shape, const std::
 
 WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.physics_step) {
   using Kind = FrameSpec::Kind;
-  for (const auto& b : scene.bodies) {
+  for (std::size_t i = 0; i < scene.bodies.size(); ++i) {
+    const scene::Body& b = scene.bodies[i];
     FrameSpec f;
     f.name = b.name;
     f.kind = Kind::Body;
@@ -48,7 +66,7 @@ WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.p
     f.linear_velocity = b.linear_velocity;
     f.angular_velocity = b.angular_velocity;
     f.shape = b.shape;
-    if (b.shape.type == scene::Shape::Type::Mesh) f.mesh = read_mesh(b.shape, b.name);
+    if (b.shape.type == scene::Shape::Type::Mesh) f.mesh = read_mesh(b.shape, "world.bodies[" + std::to_string(i) + "].shape.file", b.name);
     frames_.push_back(std::move(f));
   }
   for (const auto& c : scene.cameras) {
