@@ -34,6 +34,8 @@ function(servosim_add_test name)
   endif()
 endfunction()
 
+include(${PROJECT_SOURCE_DIR}/cmake/ViSPReference.cmake)
+
 add_subdirectory(math)
 add_subdirectory(vs)
 add_subdirectory(scene)

@@ -27,3 +27,10 @@ servosim_host_test(seams_test camera_points camera_sphere regulator hybrid host_
 servosim_host_test(host_stages_test camera_points regulator host_fixture_faulty_sensor)
 servosim_host_test(outputs_test servosim camera_points tracking regulator host_fixture_faulty_controller)
 servosim_host_test(moments_normalized_test camera_moments regulator)
+
+# Whole runs against ViSP itself (cmake/ViSPReference.cmake): the same task in
+# vpServo + vpSimulatorCamera and in servosim, iteration by iteration.
+if(SERVOSIM_HAVE_VISP)
+  servosim_host_test(visp_parity_test camera_points regulator)
+  target_link_libraries(host_visp_parity_test PRIVATE servosim_visp_reference)
+endif()
