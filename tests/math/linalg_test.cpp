@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include "finite_difference.hpp"
 
 namespace servosim {
@@ -94,6 +96,27 @@ Eigen::Matrix<double, Rows, 6> with_condition(std::mt19937& rng, double kappa) {
 }
 
 double relative_difference(const MatrixX& A, const MatrixX& B) { return (A - B).norm() / B.norm(); }
+
+// singular_values() gives back the values a matrix was built with
+// (U diag(sigma) V^T, random orthogonal U and V), largest first; and their
+// squares are the eigenvalues of A^T A, an independent computation.
+TEST(SingularValues, AreTheConstructedOnesLargestFirst) {
+  auto rng = test::seeded_rng(31);
+  const Eigen::Matrix<double, 8, 6> A = with_condition<8>(rng, 1e4);
+  const Eigen::VectorXd sigma = singular_values(A);
+  ASSERT_EQ(sigma.size(), 6);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(sigma(i), std::pow(1e4, -i / 5.0), 1e-12) << i;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(A.transpose() * A);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(sigma(i) * sigma(i), eig.eigenvalues()(5 - i), 1e-12) << i;
+  // A wide matrix has min(rows, cols) of them; a rank-deficient one ends in zeros.
+  Eigen::Matrix<double, 3, 8> W = A.transpose().topRows<3>();
+  EXPECT_EQ(singular_values(W).size(), 3);
+  W.row(2) = W.row(0) + W.row(1);
+  const Eigen::VectorXd w = singular_values(W);
+  EXPECT_GT(w(1), 1e-3);
+  EXPECT_LT(w(2), 1e-12);
+  EXPECT_EQ(rank(W), 2);
+}
 
 TEST(PseudoInverseTall, MatchesSvdAndPenroseOnWellConditionedMatrices) {
   auto rng = test::seeded_rng(34);
