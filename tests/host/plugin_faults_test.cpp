@@ -62,6 +62,23 @@ TEST(PluginFaults, NonFiniteFeatureIsCaught) {
   EXPECT_EQ(s.iterations, 3);
 }
 
+// A non-finite s* is bad input, found before the run: the sensor's entry
+// in the scene is named, file:line:col.
+TEST(PluginFaults, NonFiniteDesiredFeaturesAreMarkedAtTheSensorsEntry) {
+  const scene::Scene scene = make_scene(faulty_sensor("nan_s_star"), kRegulator);
+  const loader::PluginRegistry registry = host::registry_for(scene, {SERVOSIM_TEST_FIXTURE_DIR});
+  try {
+    host::Simulation sim(scene, registry);
+    FAIL() << "a NaN in s* was accepted";
+  } catch (const host::SetupError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(std::string(SERVOSIM_TEST_SCENES) + "/faults.yaml:5:5: sensors[1] (f): ", 0), 0u) << what;
+    EXPECT_NE(what.find("sensor 'f' returned a non-finite value in s*: feature f_f (row 0) (nan) at the desired pose"),
+              std::string::npos)
+        << what;
+  }
+}
+
 TEST(PluginFaults, NonFiniteInteractionMatrixIsCaught) {
   const output::Summary s = run(make_scene(faulty_sensor("nan_L"), kRegulator));
   EXPECT_EQ(s.reason, "plugin_error");
