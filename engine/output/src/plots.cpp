@@ -450,7 +450,8 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const Imag
     plgvpd(&x0, &x1, &y0, &y1);
     plvpor(0.0, 1.0, y0, y1);
   }
-  title(titled(spec, view.camera.empty() ? "image trajectories" : "image trajectories, camera " + plain(view.camera)));
+  title(titled(spec, view.camera.empty() ? "image trajectories"
+                                         : "image trajectories, camera '" + plain(view.camera) + "'"));
   stream.commit();
 }
 
