@@ -78,7 +78,7 @@ class SensorInstance : public testkit::SensorUnderTest {
 };
 
 // Central differences of s under motions of the (fake) camera along each twist
-// generator, wMc <- wMc exp(+-h xi_k): the numerical twin of L (STYLE.md rule 5),
+// generator, wMc <- wMc exp(+-h xi_k): the numerical twin of L,
 // from the test kit (the same code as `servosim check --jacobian`).
 inline MatrixX camera_motion_interaction(const SensorInstance& sensor, FakeSensorHost& host, double h) {
   return testkit::finite_difference_L(sensor, host, h);
@@ -162,7 +162,7 @@ inline Vector3 reference_theta_u(const Matrix3& R) {
 
 // ------------------------------------------------------------ shared checks
 // What several plugins' tests check in the same way. Each test passes its own
-// tolerances; the checks are those of STYLE.md rule 5 and the ABI's contract.
+// tolerances; the checks are finite differences of s and the ABI's contract.
 
 // The step of the central differences of every sensor test: with |s|, |L| of
 // O(1), truncation O(h^2) = 1e-12, rounding O(1e-16 / h) = 1e-10.

@@ -1,7 +1,6 @@
 // The one perturbation helper of the test suite: interaction matrices are
 // checked against central differences of the feature under small motions of
-// the camera (or sensor) along each twist generator, pose * exp(h xi_k)
-// (STYLE.md rule 5).
+// the camera (or sensor) along each twist generator, pose * exp(h xi_k).
 #pragma once
 
 #include <gtest/gtest.h>

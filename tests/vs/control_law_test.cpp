@@ -1,7 +1,7 @@
 // The regulator of section 6.3.2 ([6.59]-[6.86]): each choice of C against an
 // independent computation (Eigen's JacobiSVD least-squares solve, LU, or the
 // formula itself), the QR fast path against the SVD, singular tasks flagged,
-// closed loops of the standard 4-point task (STYLE.md rule 6), and the
+// closed loops of the standard 4-point task, and the
 // feed-forward estimate [6.102] against the true partial derivative.
 #include "servosim/vs/control_law.hpp"
 

@@ -1,7 +1,6 @@
-// Checking an interaction matrix against finite differences of its features
-// (STYLE.md rule 5): the one implementation behind `servosim check
-// --jacobian` and the plugin test kit (servosim/testkit.hpp). Header-only,
-// Eigen and servosim's math types.
+// Checking an interaction matrix against finite differences of its features:
+// the one implementation behind `servosim check --jacobian` and the plugin
+// test kit (servosim/testkit.hpp). Header-only, Eigen and servosim's math types.
 //
 //   column j of L ~ (s(M exp(+h xi_j)) - s(M exp(-h xi_j))) / 2h
 //

@@ -1,6 +1,6 @@
 // `servosim check --jacobian`: every sensor's interaction matrices against
 // central differences of its own s, at the initial and at the desired
-// configuration (STYLE.md rule 5, on a user's scene). The differences are
+// configuration, on a user's scene. The differences are
 // those of the shared core, servosim/jacobian_check.hpp (the plugin test kit
 // uses the same one): s under the six twist generators of the sensor's own
 // frame, wMs <- wMs exp(+-h xi_j), since a sensor's L multiplies that frame's

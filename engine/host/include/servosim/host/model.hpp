@@ -1,7 +1,7 @@
 // The fixed part of a run, as MuJoCo's mjModel is to its mjData: the scene as
 // loaded, the values derived from it, and the plugins its entries name —
 // found, checked and loaded, with their parameters validated — computed once
-// and never changed (STYLE.md rule 1). Many Simulations, in many threads, run
+// and never changed. Many Simulations, in many threads, run
 // from one Model without re-reading anything or re-opening a library; each
 // owns its world, its plugin instances and its log.
 #pragma once

@@ -23,7 +23,7 @@ namespace servosim {
 // A singular value counts as zero when it is at most kDefaultRankTolerance
 // times the largest: the threshold ViSP's vpServo uses for its control laws.
 // The control laws apply it through task_rank_and_condition() (below), the
-// project's one answer to "is this task singular?" (STYLE.md rule 13).
+// project's one answer to "is this task singular?".
 inline constexpr double kDefaultRankTolerance = 1e-6;
 
 namespace detail {

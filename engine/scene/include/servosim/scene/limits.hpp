@@ -1,5 +1,5 @@
 // What a scene file may hold (docs/scene-format.md, "Limits"): the one owner
-// of every bound the loader checks (STYLE.md rule 13). A value beyond one is
+// of every bound the loader checks. A value beyond one is
 // something a user cannot mean (a typo, a unit mix-up, a corrupted file); it
 // is refused at its line rather than run.
 #pragma once

@@ -1,5 +1,5 @@
 // The model a scene file fixes (docs/scene-format.md). Immutable once loaded:
-// each run owns its mutable state elsewhere (STYLE.md rule 1).
+// each run owns its mutable state elsewhere (docs/design.md, "The model and the runs").
 #pragma once
 
 #include <map>

@@ -1,6 +1,6 @@
 // The one exception type of the plugin loader: a refused or missing plugin,
 // a failed create(), parameters that do not match a plugin's declaration.
-// Messages name the file, the field and what was expected (STYLE.md rule 8).
+// Messages name the file, the field and what was expected.
 #pragma once
 
 #include <stdexcept>
