@@ -12,7 +12,7 @@ packages=(
   libassimp-dev
   libegl-dev libgl-dev libgles-dev libgl1-mesa-dri libegl-mesa0
   libgtest-dev libgmock-dev libbenchmark-dev
-  libyaml-cpp-dev liburdfdom-dev libcli11-dev nlohmann-json3-dev
+  libyaml-cpp-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libcli11-dev nlohmann-json3-dev
   libplplot-dev plplot-driver-cairo
   libvisp-vs-dev libvisp-robot-dev   # the reference the parity tests and benchmarks compare with
 )

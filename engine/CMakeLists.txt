@@ -1,6 +1,7 @@
 add_subdirectory(math)
 add_subdirectory(vs)
 add_subdirectory(scene)
+add_subdirectory(robot)
 add_subdirectory(world)
 add_subdirectory(output)
 add_subdirectory(host)

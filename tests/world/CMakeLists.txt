@@ -2,3 +2,7 @@
 # intersections and closed-form scripted motion.
 servosim_add_test(world_test world_test.cpp LIBS servosim_world servosim_scene servosim_math)
 target_compile_definitions(world_test PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The arm as a Bullet multibody, against the robot model's kinematics.
+servosim_add_test(world_arm_test arm_multibody_test.cpp LIBS servosim_world servosim_robot servosim_math)
+target_compile_definitions(world_arm_test PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

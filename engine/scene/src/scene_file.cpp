@@ -1,4 +1,4 @@
-#include "scene_file.hpp"
+#include "servosim/scene/files.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,7 +11,7 @@
 #include "echo.hpp"
 #include "servosim/scene/limits.hpp"
 
-namespace servosim::scene::detail {
+namespace servosim::scene::files {
 
 namespace {
 
@@ -67,7 +67,7 @@ std::optional<std::string> path_problem(const std::string& path) {
   for (std::size_t i = 0; i < path.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(path[i]);
     if (c < 0x20 || c == 0x7f)
-      return "the path holds the control character " + printable(path.substr(i, 1)) + " (at byte " +
+      return "the path holds the control character " + detail::printable(path.substr(i, 1)) + " (at byte " +
              std::to_string(i + 1) + ")";
   }
   if (path.size() > limits::kMaxPathBytes)
@@ -145,4 +145,4 @@ FileRead read_regular_file(const std::string& path, std::uintmax_t max_bytes, co
   return out;
 }
 
-}  // namespace servosim::scene::detail
+}  // namespace servosim::scene::files

@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "bullet_convert.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/math/theta_u.hpp"
 
@@ -15,14 +16,7 @@ namespace servosim::world {
 
 namespace {
 
-btTransform to_bullet(const Pose& M) {
-  const Matrix3& R = M.linear();
-  btMatrix3x3 basis(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
-  const Vector3& t = M.translation();
-  return btTransform(basis, btVector3(t.x(), t.y(), t.z()));
-}
-
-btVector3 to_bullet(const Vector3& v) { return btVector3(v.x(), v.y(), v.z()); }
+using detail::to_bullet;
 
 // Spheres and cylinders are cast in closed form: on curved surfaces Bullet's
 // convex ray cast (btSubsimplexConvexCast, float64) stops early and returns

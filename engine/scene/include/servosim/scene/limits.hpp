@@ -14,7 +14,8 @@ namespace servosim::scene::limits {
 // without being read.
 constexpr std::uintmax_t kMaxSceneFileBytes = 16u << 20;  // a scene file or an include
 constexpr std::uintmax_t kMaxSceneBytes = 64u << 20;      // a scene and all its includes together
-constexpr std::uintmax_t kMaxMeshFileBytes = 256u << 20;  // a mesh file named by a shape
+constexpr std::uintmax_t kMaxMeshFileBytes = 256u << 20;  // a mesh file named by a shape or a robot's link
+constexpr std::uintmax_t kMaxUrdfFileBytes = 16u << 20;   // a robot description (URDF)
 constexpr int kMaxIncludeDepth = 16;                      // files in one include chain, the top one first
 constexpr int kMaxIncludedFiles = 256;                    // include entries loaded, repeats counted
 constexpr std::uintmax_t kMaxPathBytes = 4096;            // a path as written or resolved (PATH_MAX)
