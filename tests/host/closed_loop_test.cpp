@@ -278,7 +278,9 @@ INSTANTIATE_TEST_SUITE_P(
                                      0.021949321525851259}},
         VispAdaptiveRun{"desired", 101, {0.46910834244102045, 0.44314023095014321, 0.27091950884353222,
                                          0.042679277971773781}}),
-    [](const ::testing::TestParamInfo<VispAdaptiveRun>& info) { return std::string(info.param.combination); });
+    [](const ::testing::TestParamInfo<VispAdaptiveRun>& param_info) {
+      return std::string(param_info.param.combination);
+    });
 
 // --- target tracking [6.101]-[6.102] ----------------------------------------
 

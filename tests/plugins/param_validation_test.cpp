@@ -16,10 +16,10 @@ Plugin points_plugin() {
   p.name = "camera_points";
   p.kind = SERVOSIM_KIND_SENSOR;
   p.params = {
-      {"gain", SERVOSIM_PARAM_NUMBER, std::string("0.5"), "scale"},
-      {"target", SERVOSIM_PARAM_STRING, std::nullopt, "the target's name"},
-      {"depths", SERVOSIM_PARAM_NUMBER_LIST, std::string("[]"), ""},
-      {"count", SERVOSIM_PARAM_INTEGER, std::string("4"), ""},
+      {"gain", SERVOSIM_PARAM_NUMBER, std::string("0.5"), "scale", ""},
+      {"target", SERVOSIM_PARAM_STRING, std::nullopt, "the target's name", ""},
+      {"depths", SERVOSIM_PARAM_NUMBER_LIST, std::string("[]"), "", ""},
+      {"count", SERVOSIM_PARAM_INTEGER, std::string("4"), "", ""},
   };
   return p;
 }
