@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -85,6 +86,37 @@ TEST_P(ShippedArm, LinkPosesAgreeWithOneAnother) {
   const std::vector<Pose> all = robot.link_poses(q);
   for (std::size_t l = 0; l < all.size(); ++l)
     EXPECT_TRUE(all[l].isApprox(robot.link_pose(q, static_cast<int>(l)), 1e-14)) << robot.links()[l].name;
+}
+
+// Inverse kinematics reaches poses the arm can take (made by forward
+// kinematics of a random q), from a seed 0.3 rad away per joint, within the
+// limits; and says so when a pose is out of reach.
+TEST_P(ShippedArm, InverseKinematicsReachesWhatForwardKinematicsMade) {
+  const RobotModel robot = load_urdf(kRobots + GetParam());
+  auto rng = test::seeded_rng(84);
+  std::uniform_real_distribution<double> noise(-0.3, 0.3);
+  const int tool = robot.link_index("tool0");
+  Pose lMf = Pose::Identity();
+  lMf.translation() = Vector3(0.0, 0.05, 0.04);
+  int solved = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    VectorX q_true = random_configuration(robot, rng) * 0.8;  // away from the limits
+    const Pose goal = robot.link_pose(q_true, tool) * lMf;
+    VectorX seed = q_true;
+    for (int i = 0; i < seed.size(); ++i) seed(i) += noise(rng);
+    const std::optional<VectorX> q = robot.inverse_kinematics(goal, tool, lMf, seed);
+    if (!q) continue;  // a seed can fall in another basin; most do not
+    ++solved;
+    const Pose reached = robot.link_pose(*q, tool) * lMf;
+    EXPECT_LT((reached.translation() - goal.translation()).norm(), 1e-11) << "trial " << trial;
+    EXPECT_LT((reached.linear() - goal.linear()).norm(), 1e-11) << "trial " << trial;
+    EXPECT_TRUE((q->array() >= robot.lower_limits().array()).all() &&
+                (q->array() <= robot.upper_limits().array()).all());
+  }
+  EXPECT_GE(solved, 18);
+  Pose far = Pose::Identity();
+  far.translation() = Vector3(3.0, 0.0, 0.5);  // beyond any reach
+  EXPECT_FALSE(robot.inverse_kinematics(far, tool, lMf, VectorX::Zero(robot.dof())).has_value());
 }
 
 INSTANTIATE_TEST_SUITE_P(Assets, ShippedArm, ::testing::Values("servosim_arm6.urdf", "servosim_arm7.urdf"),

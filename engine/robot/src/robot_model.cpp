@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -182,6 +183,32 @@ Matrix6X RobotModel::jacobian(const VectorX& q, int link, const Pose& lMf, Expre
     J.bottomRows<3>() = fRb * J.bottomRows<3>();
   }
   return J;
+}
+
+std::optional<VectorX> RobotModel::inverse_kinematics(const Pose& bMf_goal, int link, const Pose& lMf,
+                                                      const VectorX& q_seed, double tolerance) const {
+  check_q(q_seed);
+  const VectorX lower = lower_limits(), upper = upper_limits();
+  VectorX q = q_seed.cwiseMax(lower).cwiseMin(upper);
+  constexpr int kIterations = 200;
+  for (int it = 0; it < kIterations; ++it) {
+    const Pose bMf = link_pose(q, link) * lMf;
+    // The error as a twist in the base frame: the position difference and the
+    // rotation vector of R_goal R^T.
+    Vector6 err;
+    err.head<3>() = bMf_goal.translation() - bMf.translation();
+    const Eigen::AngleAxisd aa(bMf_goal.linear() * bMf.linear().transpose());
+    err.tail<3>() = aa.angle() * aa.axis();
+    if (err.head<3>().norm() < tolerance && err.tail<3>().norm() < tolerance) return q;
+    const Matrix6X J = jacobian(q, link, lMf);
+    // Damped least squares, J^T (J J^T + mu^2 I)^-1 err: bounded steps near
+    // a singular configuration, Gauss-Newton (quadratic) near the goal.
+    const double mu = std::min(1e-2, err.norm());
+    const Eigen::Matrix<double, 6, 6> A = J * J.transpose() + mu * mu * Eigen::Matrix<double, 6, 6>::Identity();
+    q += J.transpose() * A.ldlt().solve(err);
+    q = q.cwiseMax(lower).cwiseMin(upper);
+  }
+  return std::nullopt;
 }
 
 }  // namespace servosim::robot

@@ -9,6 +9,7 @@
 // frame's origin (docs/notation.md).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,14 @@ class RobotModel {
   // base frame or in f itself. Columns of joints that do not move f are zero.
   Matrix6X jacobian(const VectorX& q, int link, const Pose& lMf = Pose::Identity(),
                     Expressed expressed = Expressed::Base) const;
+
+  // Inverse kinematics: a q within the position limits with bMf(q) = bMf_goal
+  // for frame f (lMf on `link`), by damped least squares from q_seed (the
+  // solution nearest the seed the iteration finds); nullopt when no q within
+  // the limits reaches it to `tolerance` (position in m, rotation in rad).
+  // A redundant arm keeps the seed's self-motion.
+  std::optional<VectorX> inverse_kinematics(const Pose& bMf_goal, int link, const Pose& lMf, const VectorX& q_seed,
+                                            double tolerance = 1e-12) const;
 
  private:
   std::vector<int> path_to(int link) const;  // joints from the root down to `link`
