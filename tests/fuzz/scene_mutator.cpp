@@ -512,10 +512,10 @@ const std::vector<std::pair<const char*, Mutation>>& mutations() {
 
 std::vector<SeedScene> load_seed_scenes(const fs::path& source_dir) {
   std::vector<SeedScene> seeds;
-  const auto add_dir = [&](const std::string& relative, bool top_level) {
+  const auto add_dir = [&](const std::string& relative, bool top_level, const char* extension = ".yaml") {
     std::vector<fs::path> files;
     for (const auto& entry : fs::directory_iterator(source_dir / relative))
-      if (entry.is_regular_file() && entry.path().extension() == ".yaml") files.push_back(entry.path());
+      if (entry.is_regular_file() && entry.path().extension() == extension) files.push_back(entry.path());
     std::sort(files.begin(), files.end());  // directory order is not deterministic
     for (const fs::path& f : files)
       seeds.push_back({(fs::path(relative) / f.filename()).string(), read_text(f), top_level});
@@ -523,6 +523,7 @@ std::vector<SeedScene> load_seed_scenes(const fs::path& source_dir) {
   add_dir("scenes", true);
   add_dir("scenes/common", false);
   add_dir("tests/host/scenes", true);
+  add_dir("assets/robots", false, ".urdf");  // the robots scenes name
   return seeds;
 }
 

@@ -34,3 +34,7 @@ if(SERVOSIM_HAVE_VISP)
   servosim_host_test(visp_parity_test camera_points regulator)
   target_link_libraries(host_visp_parity_test PRIVATE servosim_visp_reference)
 endif()
+
+# The arm carrying the camera (eye-in-hand, kinematic actuation).
+servosim_host_test(arm_test camera_points regulator)
+target_link_libraries(host_arm_test PRIVATE servosim_robot)

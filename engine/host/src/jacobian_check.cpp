@@ -84,6 +84,7 @@ SensorCheck check_one(Simulation::Impl& impl, std::size_t i, CheckedAt at, const
   // wMc' = wMc cMs exp(xi) sMc, cMs constant (the sensor's camera is the
   // controlled one or carried by it).
   const Pose wMc = impl.plant.control_pose();
+  const Eigen::VectorXd state = impl.plant.save();
   const bool own = slot.frame == impl.plant.control_frame();
   const Pose cMs = own ? Pose::Identity() : inverse(wMc) * impl.world.wMf(slot.frame);
   const Pose sMc = inverse(cMs);
@@ -94,7 +95,7 @@ SensorCheck check_one(Simulation::Impl& impl, std::size_t i, CheckedAt at, const
     ++perturbation;
     impl.plant.place(own ? Pose(wMc * se3_exp(xi)) : Pose(wMc * cMs * se3_exp(xi) * sMc));
     const servosim_status pst = measure();
-    impl.plant.place(wMc);
+    impl.plant.restore(state);
     if (pst != SERVOSIM_OK) {
       std::ostringstream os;
       os << "cannot measure with the sensor frame moved by " << sign << "h along " << jacobian::twist_name(column)
@@ -195,17 +196,20 @@ JacobianReport check_jacobians(Simulation& sim, const JacobianOptions& options) 
   Simulation::Impl& impl = *sim.impl_;
   JacobianReport report;
   report.options = options;
-  const Pose wMc_initial = impl.plant.control_pose();
+  const Eigen::VectorXd initial = impl.plant.save();
   const Pose wMc_desired = impl.world.wMf_desired(impl.plant.control_frame());
   const std::size_t n = impl.sensors.slots().size();
   report.checks.resize(2 * n);  // per sensor: initial, then desired
   for (const CheckedAt at : {CheckedAt::Initial, CheckedAt::Desired}) {
     // At the desired pose as when s* is learned: the controlled frame placed there.
-    impl.plant.place(at == CheckedAt::Initial ? wMc_initial : wMc_desired);
+    if (at == CheckedAt::Initial)
+      impl.plant.restore(initial);
+    else
+      impl.plant.place(wMc_desired);
     for (std::size_t i = 0; i < n; ++i)
       report.checks[2 * i + (at == CheckedAt::Initial ? 0 : 1)] = check_one(impl, i, at, options);
   }
-  impl.plant.place(wMc_initial);
+  impl.plant.restore(initial);
   return report;
 }
 

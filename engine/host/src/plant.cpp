@@ -1,6 +1,9 @@
 #include "servosim/host/plant.hpp"
 
+#include <cmath>
 #include <stdexcept>
+
+#include "servosim/math/linalg.hpp"
 
 #include "servosim/math/se3.hpp"
 #include "servosim/world/world.hpp"
@@ -33,5 +36,79 @@ void FreeFlyingCamera::place(const Pose& wMc) {
   wMc_ = wMc;
   world_.set_camera_pose(frame_, wMc_);
 }
+
+Eigen::VectorXd FreeFlyingCamera::save() const {
+  return Eigen::Map<const Eigen::VectorXd>(wMc_.matrix().data(), 16);
+}
+
+void FreeFlyingCamera::restore(const Eigen::VectorXd& state) {
+  Pose wMc;
+  wMc.matrix() = Eigen::Map<const Eigen::Matrix4d>(state.data());
+  place(wMc);
+}
+
+std::unique_ptr<Plant> make_plant(world::World& world, int control_frame) {
+  // The control frame carried by a robot's link: that robot is the plant.
+  const int carrier = world.frame_spec(control_frame).carrier;
+  if (carrier >= 0 && world.frame_spec(carrier).robot >= 0)
+    return std::make_unique<KinematicArm>(world, world.frame_spec(carrier).robot, control_frame);
+  return std::make_unique<FreeFlyingCamera>(world, control_frame);
+}
+
+KinematicArm::KinematicArm(world::World& world, int robot, int frame) : world_(world), robot_(robot), frame_(frame) {
+  const world::WorldModel::FrameSpec& spec = world.frame_spec(frame);
+  link_ = world.frame_spec(spec.carrier).link;
+  lMc_ = spec.bMf;
+}
+
+int KinematicArm::dof() const { return world_.robot(robot_).model->dof(); }
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> KinematicArm::jacobian() const {
+  return world_.robot(robot_).model->jacobian(world_.robot_q(robot_), link_, lMc_, robot::Expressed::Frame);
+}
+
+bool KinematicArm::apply(const Eigen::VectorXd& q_dot, double dt) {
+  if (q_dot.size() != dof()) throw std::logic_error("KinematicArm::apply: a command has one value per joint");
+  const Eigen::VectorXd q = world_.robot_q(robot_) + dt * q_dot;
+  if (!q.allFinite()) return false;
+  world_.set_robot_q(robot_, q);
+  return true;
+}
+
+Eigen::VectorXd KinematicArm::command_for(const Vector6& v) const {
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> J = jacobian();
+  const double sigma_min = jacobian_sigma_min();
+  // Damping only near a singular configuration: mu^2 = s0^2 - sigma_min^2
+  // bounds the gain of the smallest direction by 1 / (2 s0).
+  const double mu =
+      sigma_min >= kSingularSigma ? 0.0 : std::sqrt(kSingularSigma * kSingularSigma - sigma_min * sigma_min);
+  return damped_pseudo_inverse(J, mu) * v;
+}
+
+double KinematicArm::jacobian_sigma_min() const {
+  const Eigen::VectorXd sigma = singular_values(jacobian());
+  return sigma.size() == 6 ? sigma(5) : 0.0;
+}
+
+const Pose& KinematicArm::control_pose() const { return world_.wMf(frame_); }
+
+void KinematicArm::place(const Pose& wMc) {
+  const auto& r = world_.robot(robot_);
+  const auto q = r.model->inverse_kinematics(r.wMb.inverse(Eigen::Isometry) * wMc, link_, lMc_, world_.robot_q(robot_),
+                                             1e-13);
+  if (!q) throw std::runtime_error("robot '" + r.name + "' cannot put its camera at the requested pose");
+  world_.set_robot_q(robot_, *q);
+}
+
+void KinematicArm::restore(const Eigen::VectorXd& q) { world_.set_robot_q(robot_, q); }
+
+std::vector<std::string> KinematicArm::joint_names() const {
+  std::vector<std::string> out;
+  const auto& model = *world_.robot(robot_).model;
+  for (int i = 0; i < model.dof(); ++i) out.push_back(model.actuated_joint(i).name);
+  return out;
+}
+
+Eigen::VectorXd KinematicArm::joint_positions() const { return world_.robot_q(robot_); }
 
 }  // namespace servosim::host

@@ -110,7 +110,7 @@ SensorStack::SensorStack(const Model& model, const world::World& world, const Se
 }
 
 void SensorStack::measure_desired(Plant& plant, double time) {
-  const Pose wMc_initial = plant.control_pose();
+  const Eigen::VectorXd initial = plant.save();
   const Pose wMc_desired = world_.wMf_desired(plant.control_frame());
   for (auto& slot : slots_) {
     const std::string where = at(slot.spec->mark) + slot.label + ": ";
@@ -120,7 +120,7 @@ void SensorStack::measure_desired(Plant& plant, double time) {
     const servosim_measure_request req =
         request(learned ? SERVOSIM_AT_CURRENT : SERVOSIM_AT_DESIRED, SERVOSIM_FOR_S_STAR, -1, time);
     const servosim_status st = slot.instance->measure(req, out);
-    if (learned) plant.place(wMc_initial);
+    if (learned) plant.restore(initial);
     if (st != SERVOSIM_OK)
       throw SetupError(where + "cannot measure its desired features: " + slot.instance->last_error());
     for (int r = 0; r < slot.k; ++r)

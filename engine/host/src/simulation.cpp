@@ -35,7 +35,8 @@ Simulation::Impl::Impl(std::shared_ptr<const Model> m)
     : model(std::move(m)),
       scene(model->scene()),
       world(model->world()),
-      plant(world, world.frame_index(model->controlled_camera().name)),
+      plant_owner(make_plant(world, world.frame_index(model->controlled_camera().name))),
+      plant(*plant_owner),
       services(make_services()),
       sensors(*model, world, services, plant.control_frame(), scene.seed),
       stop_rules(scene.stop, scene.timing.control_period) {
@@ -83,6 +84,11 @@ void Simulation::Impl::make_log() {
                                                 slot.names.end());
   result.log = output::RunLog(output::standard_columns(primary));
   for (const auto& n : secondary) result.log.add_column("s2_" + n);
+
+  const std::vector<std::string> joints = plant.joint_names();
+  for (const auto& j : joints) result.log.add_column("q_" + j);
+  for (const auto& j : joints) result.log.add_column("qdot_" + j);
+  if (!joints.empty()) result.log.add_column("J_sigma_min");
 
   // Image points, as the sensors declared their rows: per camera and units.
   for (const auto& slot : sensors.slots()) {
@@ -225,6 +231,15 @@ bool Simulation::Impl::iterate() {
   row[c++] = cond;
   row[c++] = stability;
   for (int i = 0; i < sensors.k2(); ++i) row[c++] = sensors.s2()(i);
+  // The arm: q at the iteration's start, the joint velocities it is commanded
+  // over the period, the smallest singular value of its Jacobian.
+  const Eigen::VectorXd command = plant.command_for(v);
+  if (!plant.joint_names().empty()) {
+    const Eigen::VectorXd q = plant.joint_positions();
+    for (Eigen::Index i = 0; i < q.size(); ++i) row[c++] = q(i);
+    for (Eigen::Index i = 0; i < command.size(); ++i) row[c++] = command(i);
+    row[c++] = plant.jacobian_sigma_min();
+  }
   log_row();
 
   // --- stop checks, then the motion
@@ -232,7 +247,7 @@ bool Simulation::Impl::iterate() {
     stop(*stopped);
     return false;
   }
-  if (!plant.apply(v, dt)) {
+  if (!plant.apply(command, dt)) {
     std::ostringstream os;
     os << "the camera's pose would not be finite after iteration " << iteration << " (|v| = " << v.norm()
        << ", lambda = " << applied_lambda << "): the task diverged";

@@ -23,7 +23,8 @@ struct Simulation::Impl {
   RunResult result;
   double time = 0.0;  // iteration x control period
   world::World world;
-  FreeFlyingCamera plant;
+  std::unique_ptr<Plant> plant_owner;  // the arm carrying the camera, or the free-flying camera
+  Plant& plant;
   ServiceWorld services;
   SensorStack sensors;
   std::unique_ptr<InstanceServices> controller_services;

@@ -34,6 +34,7 @@ const T* find_named(const std::vector<T>& items, const std::string& name) {
 }  // namespace
 
 const Body* Scene::find_body(const std::string& name) const { return find_named(bodies, name); }
+const Robot* Scene::find_robot(const std::string& name) const { return find_named(robots, name); }
 const Target* Scene::find_target(const std::string& name) const { return find_named(targets, name); }
 const Camera* Scene::find_camera(const std::string& name) const { return find_named(cameras, name); }
 const Frame* Scene::find_frame(const std::string& name) const { return find_named(frames, name); }

@@ -229,6 +229,57 @@ void check_polygon(const YamlNode& list, const std::vector<Vector3>& vertices, c
   }
 }
 
+// ---- robots -------------------------------------------------------------------
+
+Robot read_robot(const YamlNode& node, const std::string& path) {
+  const MapView map(node, path, {"name", "urdf", "base", "actuation", "q_initial", "q_initial_deg"});
+  Robot robot;
+  robot.mark = node.mark;
+  const YamlNode& name = map.require("name");
+  robot.name = read_name(name, map.path_of("name"));
+  if (robot.name == "world") fail(name.mark, map.path_of("name"), "'world' is reserved for the world frame");
+  const YamlNode& urdf = map.require("urdf");
+  const std::string written = read_string(urdf, map.path_of("urdf"));
+  if (const auto problem = detail::path_problem(written))
+    fail(urdf.mark, map.path_of("urdf"), "expected a file name, got " + echoed(written) + ": " + *problem);
+  robot.urdf_file = resolve_path(urdf, written);
+  robot.urdf_mark = urdf.mark;
+  const detail::FileCheck check =
+      detail::check_regular_file(robot.urdf_file, limits::kMaxUrdfFileBytes, "a robot description (URDF)");
+  if (!check.problem.empty())
+    fail(urdf.mark, map.path_of("urdf"),
+         "cannot use the robot description " + echoed(written, kEchoPathChars) + " (looked for " +
+             printable(robot.urdf_file, kEchoPathChars) + "): " + check.problem);
+  if (const YamlNode* base = map.find("base")) robot.wMb = read_pose(*base, map.path_of("base"));
+  if (const YamlNode* actuation = map.find("actuation")) {
+    const std::string text = read_string(*actuation, map.path_of("actuation"));
+    if (text == "kinematic") {
+      robot.actuation = Robot::Actuation::Kinematic;
+    } else if (text == "dynamic") {
+      fail_expected(*actuation, map.path_of("actuation"),
+                    "'kinematic' (q <- q + q_dot dt; the dynamic actuation, Bullet's joint motors under gravity, is "
+                    "not built yet)");
+    } else {
+      fail_expected(*actuation, map.path_of("actuation"), "'kinematic'");
+    }
+  }
+  const YamlEntry* rad = map.entry("q_initial");
+  const YamlEntry* deg = map.entry("q_initial_deg");
+  if (rad != nullptr && deg != nullptr)
+    fail(deg->key_mark, map.path_of("q_initial_deg"), "expected one of 'q_initial' or 'q_initial_deg', got both");
+  if (const YamlEntry* q = rad != nullptr ? rad : deg) {
+    const std::string qpath = map.path_of(q->key);
+    const auto& items = read_list(q->value, qpath, "a list of joint positions (rad or m; _deg: deg or m)");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const double bound = deg ? limits::kMaxAngleDeg : limits::kMaxAngleRad;
+      const double v = read_number_in(items[i], index_path(qpath, i), -bound, bound, deg ? "deg" : "rad");
+      robot.q_initial.push_back(deg ? v * M_PI / 180.0 : v);
+    }
+    robot.q_mark = q->value.mark;
+  }
+  return robot;
+}
+
 Target read_target(const YamlNode& node, const std::string& path, const std::vector<std::string>& bodies) {
   const MapView map(node, path, {"name", "body", "points", "segments", "polygon", "sphere"});
   Target target;
@@ -350,11 +401,35 @@ void read_mount(Camera& camera, const MapView& map, std::size_t index, const std
   }
 }
 
+// A camera on a robot's link: robot {name, link, pose: lMc}. Only the
+// controlled camera, cameras[0], may be (eye-in-hand). Its desired pose is the
+// scene's; its initial pose, if given, is the one the arm's q is solved for.
+bool read_on_robot(Camera& camera, const MapView& map, std::size_t index, const std::vector<Robot>& robots) {
+  const YamlEntry* entry = map.entry("robot");
+  if (entry == nullptr) return false;
+  const std::string rpath = map.path_of("robot");
+  if (index != 0)
+    fail(entry->key_mark, rpath,
+         "expected the robot's camera to be cameras[0], the camera the controller moves (other cameras on a robot "
+         "are not supported yet)");
+  const MapView on(entry->value, rpath, {"name", "link", "pose"});
+  const YamlNode& name = on.require("name");
+  camera.robot = read_name(name, on.path_of("name"));
+  std::vector<std::string> names;
+  for (const Robot& r : robots) names.push_back(r.name);
+  require_known(camera.robot, names, name, on.path_of("name"), "robot");
+  // The link is checked against the URDF when the world is built.
+  camera.robot_link = read_name(on.require("link"), on.path_of("link"));
+  if (const YamlNode* pose = on.find("pose")) camera.bMc = read_pose(*pose, on.path_of("pose"));
+  return true;
+}
+
 Camera read_camera(const YamlNode& node, const std::string& path, std::size_t index, const std::vector<Body>& bodies,
-                   const std::vector<std::string>& body_names, const std::vector<Camera>& earlier) {
+                   const std::vector<std::string>& body_names, const std::vector<Camera>& earlier,
+                   const std::vector<Robot>& robots) {
   const MapView map(node, path,
-                    {"name", "intrinsics", "model_intrinsics", "mount", "relative_to", "initial_cMo", "initial_wMc",
-                     "desired_cMo", "desired_wMc"});
+                    {"name", "intrinsics", "model_intrinsics", "mount", "robot", "relative_to", "initial_cMo",
+                     "initial_wMc", "desired_cMo", "desired_wMc"});
   Camera camera;
   camera.mark = node.mark;
   const YamlNode& name = map.require("name");
@@ -365,9 +440,12 @@ Camera read_camera(const YamlNode& node, const std::string& path, std::size_t in
   if (const YamlNode* model = map.find("model_intrinsics"))
     camera.model_intrinsics = read_intrinsics(*model, map.path_of("model_intrinsics"), &camera.intrinsics);
   if (map.find("mount") != nullptr) {
+    if (const YamlEntry* robot = map.entry("robot"))
+      fail(robot->key_mark, map.path_of("robot"), "expected one of 'mount' or 'robot', got both");
     read_mount(camera, map, index, bodies, body_names, earlier);
     return camera;
   }
+  const bool on_robot = read_on_robot(camera, map, index, robots);
 
   Pose wMo = Pose::Identity();
   std::string origin = "the world frame";
@@ -388,10 +466,16 @@ Camera read_camera(const YamlNode& node, const std::string& path, std::size_t in
       fail(second->key_mark, map.path_of(second->key),
            "expected one of '" + cMo_key + "' or '" + wMc_key + "', got both");
     }
-    if (cMo_entry == nullptr && wMc_entry == nullptr)
+    if (cMo_entry == nullptr && wMc_entry == nullptr) {
+      if (on_robot && which == std::string("initial")) {  // the arm's q_initial places it
+        camera.initial_given = false;
+        continue;
+      }
       fail(node.mark, map.path_of(cMo_key),
            "missing required pose: give '" + cMo_key + "' or '" + wMc_key + "' (or a 'mount')");
+    }
     const YamlEntry& entry = cMo_entry != nullptr ? *cMo_entry : *wMc_entry;
+    (which == std::string("initial") ? camera.initial_mark : camera.desired_mark) = entry.value.mark;
     const std::string pose_path = map.path_of(entry.key);
     const Pose given = read_pose(entry.value, pose_path);
     Pose wMc;
@@ -649,8 +733,8 @@ std::string read_scene_name(const YamlNode& node) {
 
 Scene build_scene(const YamlNode& root, const std::string& file) {
   const MapView map(root, "",
-                    {"include", "name", "seed", "world", "targets", "cameras", "frames", "sensors", "controller",
-                     "timing", "stop", "output", "plugin_path"});
+                    {"include", "name", "seed", "world", "robots", "targets", "cameras", "frames", "sensors",
+                     "controller", "timing", "stop", "output", "plugin_path"});
   Scene scene;
   std::error_code ec;
   const fs::path absolute = fs::absolute(file, ec).lexically_normal();
@@ -680,6 +764,15 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
     }
   }
 
+  if (const YamlNode* robots = map.find("robots")) {
+    const auto& items = read_list(*robots, "robots", "a list of robots");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string path = index_path("robots", i);
+      scene.robots.push_back(read_robot(items[i], path));
+      frames.add(scene.robots.back().name, items[i].find("name")->value, child_path(path, "name"));
+    }
+  }
+
   if (const YamlNode* targets = map.find("targets")) {
     NameSet names("target");
     const auto& items = read_list(*targets, "targets", "a list of targets");
@@ -695,7 +788,7 @@ Scene build_scene(const YamlNode& root, const std::string& file) {
     const auto& items = read_list(*cameras, "cameras", "a list of cameras");
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string path = index_path("cameras", i);
-      scene.cameras.push_back(read_camera(items[i], path, i, scene.bodies, body_names, scene.cameras));
+      scene.cameras.push_back(read_camera(items[i], path, i, scene.bodies, body_names, scene.cameras, scene.robots));
       frames.add(scene.cameras.back().name, items[i].find("name")->value, child_path(path, "name"));
       camera_names.push_back(scene.cameras.back().name);
     }

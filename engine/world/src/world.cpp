@@ -176,8 +176,30 @@ void World::build() {
     }
     frames_.push_back(f);
   }
+  for (const auto& r : model_.robots()) q_.push_back(r.q_initial);
   update_dependents();
   bullet_->world.updateAabbs();
+}
+
+const WorldModel::RobotSpec& World::robot(int index) const {
+  return model_.robots().at(static_cast<std::size_t>(index));
+}
+
+const robot::VectorX& World::robot_q(int index) const { return q_.at(static_cast<std::size_t>(index)); }
+
+void World::set_robot_q(int index, const robot::VectorX& q) {
+  const WorldModel::RobotSpec& r = robot(index);
+  if (q.size() != r.model->dof())
+    throw std::logic_error("set_robot_q: " + std::to_string(q.size()) + " joint positions for robot '" + r.name +
+                           "' of " + std::to_string(r.model->dof()));
+  q_[static_cast<std::size_t>(index)] = q;
+  const std::vector<Pose> bMl = r.model->link_poses(q);
+  for (std::size_t l = 0; l < bMl.size(); ++l) {
+    const int i = r.first_link_frame + static_cast<int>(l);
+    frames_[static_cast<std::size_t>(i)].wMf = frames_[static_cast<std::size_t>(i)].wMf_desired = r.wMb * bMl[l];
+    sync_to_bullet(i);
+  }
+  update_dependents();
 }
 
 World::~World() = default;
@@ -211,7 +233,10 @@ void World::update_dependents() {
     if (spec.carrier >= 0) {
       const Frame& c = frames_[spec.carrier];
       f.wMf = c.wMf * spec.bMf;
-      f.wMf_desired = c.wMf_desired * spec.bMf;
+      if (!spec.own_desired)
+        f.wMf_desired = c.wMf_desired * spec.bMf;
+      else if (spec.desired_relative_to >= 0)
+        f.wMf_desired = frames_[spec.desired_relative_to].wMf * spec.oMf_desired;
       sync_to_bullet(i);
     } else if (spec.desired_relative_to >= 0) {
       f.wMf_desired = frames_[spec.desired_relative_to].wMf * spec.oMf_desired;

@@ -4,10 +4,13 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
+#include "servosim/robot/urdf.hpp"
 #include "servosim/scene/scene_error.hpp"
 
 namespace servosim::world {
@@ -69,13 +72,24 @@ WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.p
     if (b.shape.type == scene::Shape::Type::Mesh) f.mesh = read_mesh(b.shape, "world.bodies[" + std::to_string(i) + "].shape.file", b.name);
     frames_.push_back(std::move(f));
   }
+  for (std::size_t r = 0; r < scene.robots.size(); ++r) add_robot(scene, r);
   for (const auto& c : scene.cameras) {
     FrameSpec f;
     f.name = c.name;
     f.kind = Kind::Camera;
     f.wMf_initial = c.wMc_initial;
     f.wMf_desired = c.wMc_desired;
-    if (!c.mount.empty()) {
+    if (!c.robot.empty()) {  // eye-in-hand: carried by its link, the desired pose the scene's
+      f.carrier = frame_index(c.robot + "." + c.robot_link);
+      f.bMf = c.bMc;
+      f.own_desired = true;
+      f.wMf_initial = frames_[static_cast<std::size_t>(f.carrier)].wMf_initial * f.bMf;
+      if (!c.relative_to.empty()) {
+        f.desired_relative_to = frame_index(c.relative_to);
+        f.oMf_desired = frames_[static_cast<std::size_t>(f.desired_relative_to)].wMf_initial.inverse(Eigen::Isometry) *
+                        c.wMc_desired;
+      }
+    } else if (!c.mount.empty()) {
       f.carrier = frame_index(c.mount);  // bodies and earlier cameras are in place
       if (f.carrier < 0) throw std::invalid_argument("camera '" + c.name + "': unknown mount '" + c.mount + "'");
       f.bMf = c.bMc;
@@ -104,6 +118,110 @@ WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.p
   world.name = "world";
   world.kind = Kind::World;
   frames_.push_back(std::move(world));
+}
+
+// A robot: its URDF read (errors marked in it, "included from" the scene's
+// `urdf` value), its link frames, and its initial q: the scene's, or solved
+// for the initial pose of the camera it carries (inverse kinematics), or
+// zeros; and the q that puts that camera at its desired pose, which must
+// exist within the joint limits.
+void WorldModel::add_robot(const scene::Scene& scene, std::size_t index) {
+  using Kind = FrameSpec::Kind;
+  const scene::Robot& spec = scene.robots[index];
+  const std::string path = "robots[" + std::to_string(index) + "]";
+  RobotSpec r;
+  r.name = spec.name;
+  r.model = std::make_shared<const robot::RobotModel>(robot::load_urdf(spec.urdf_file, {spec.urdf_mark}));
+  r.wMb = spec.wMb;
+  r.actuation = spec.actuation;
+  const robot::RobotModel& model = *r.model;
+  const robot::VectorX lower = model.lower_limits(), upper = model.upper_limits();
+  const int n = model.dof();
+
+  const scene::Camera* camera = nullptr;
+  for (const auto& c : scene.cameras)
+    if (c.robot == spec.name) camera = &c;
+  int camera_link = -1;
+  if (camera != nullptr) {
+    camera_link = model.link_index(camera->robot_link);
+    if (camera_link < 0) {
+      std::string links;
+      for (const auto& l : model.links()) links += (links.empty() ? "" : ", ") + l.name;
+      throw scene::SceneError(camera->mark, "cameras[0].robot.link",
+                              "'" + camera->robot_link + "' names no link of robot '" + spec.name + "' (its links: " +
+                                  links + ")");
+    }
+  }
+  if (!spec.q_initial.empty()) {
+    if (static_cast<int>(spec.q_initial.size()) != n)
+      throw scene::SceneError(spec.q_mark, path + ".q_initial",
+                              "expected " + std::to_string(n) + " joint positions (robot '" + spec.name + "' has " +
+                                  std::to_string(n) + " joints), got " + std::to_string(spec.q_initial.size()));
+    r.q_initial = Eigen::Map<const robot::VectorX>(spec.q_initial.data(), n);
+    for (int i = 0; i < n; ++i)
+      if (!(r.q_initial(i) >= lower(i) && r.q_initial(i) <= upper(i)))
+        throw scene::SceneError(spec.q_mark, path + ".q_initial[" + std::to_string(i) + "]",
+                                "expected a position within joint '" + model.actuated_joint(i).name + "''s limits [" +
+                                    std::to_string(lower(i)) + ", " + std::to_string(upper(i)) + "], got " +
+                                    std::to_string(r.q_initial(i)));
+  }
+  // The camera's pose in the base for a world pose of it.
+  const auto in_base = [&](const Pose& wMc) { return Pose(r.wMb.inverse(Eigen::Isometry) * wMc); };
+  const auto solve = [&](const Pose& wMc, const robot::VectorX& first_seed) -> std::optional<robot::VectorX> {
+    // A few deterministic seeds: the given one, then points inside the limits.
+    std::vector<robot::VectorX> seeds{first_seed};
+    for (int k = 1; k <= 8; ++k) {
+      robot::VectorX seed(n);
+      for (int i = 0; i < n; ++i) {
+        const double lo = std::isfinite(lower(i)) ? lower(i) : -M_PI, hi = std::isfinite(upper(i)) ? upper(i) : M_PI;
+        seed(i) = lo + (hi - lo) * (0.5 + 0.35 * std::sin(1.7 * k + 2.3 * i));
+      }
+      seeds.push_back(seed);
+    }
+    for (const auto& seed : seeds)
+      if (auto q = model.inverse_kinematics(in_base(wMc), camera_link, camera->bMc, seed, 1e-10)) return q;
+    return std::nullopt;
+  };
+  // The desired configuration first (from seeds spread over the joint
+  // ranges), then the initial one from it: the arm starts in the posture it
+  // ends in, not across a limit from it.
+  const robot::VectorX zeros = robot::VectorX::Zero(n).cwiseMax(lower).cwiseMin(upper);
+  if (camera != nullptr) {
+    const auto q = solve(camera->wMc_desired, r.q_initial.size() == n ? r.q_initial : zeros);
+    if (!q)
+      throw scene::SceneError(camera->desired_mark, "cameras[0].desired",
+                              "robot '" + spec.name + "' cannot put camera '" + camera->name +
+                                  "' at this pose within its joint limits (inverse kinematics found no solution)");
+    r.q_desired = *q;
+  }
+  if (r.q_initial.size() == 0) {
+    r.q_initial = zeros;
+    if (camera != nullptr && camera->initial_given) {
+      const auto q = solve(camera->wMc_initial, r.q_desired);
+      if (!q)
+        throw scene::SceneError(camera->initial_mark, "cameras[0].initial",
+                                "robot '" + spec.name + "' cannot put camera '" + camera->name +
+                                    "' at this pose within its joint limits (inverse kinematics found no solution)");
+      r.q_initial = *q;
+    }
+  } else if (camera != nullptr && camera->initial_given) {
+    throw scene::SceneError(camera->initial_mark, "cameras[0].initial",
+                            "expected either the camera's initial pose or robot '" + spec.name +
+                                "''s q_initial, got both");
+  }
+
+  r.first_link_frame = static_cast<int>(frames_.size());
+  const std::vector<Pose> bMl = model.link_poses(r.q_initial);
+  for (std::size_t l = 0; l < model.links().size(); ++l) {
+    FrameSpec f;
+    f.name = spec.name + "." + model.links()[l].name;
+    f.kind = Kind::Link;
+    f.robot = static_cast<int>(robots_.size());
+    f.link = static_cast<int>(l);
+    f.wMf_initial = f.wMf_desired = r.wMb * bMl[l];
+    frames_.push_back(std::move(f));
+  }
+  robots_.push_back(std::move(r));
 }
 
 int WorldModel::frame_index(const std::string& name) const {

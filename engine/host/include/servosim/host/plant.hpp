@@ -1,11 +1,15 @@
 // What the controller moves (docs/design.md, "The plant"): it owns its state
 // and its integration over a control period, and gives the Jacobian of the
 // control frame. The free-flying camera is the plant of the chapter's
-// simulations; the manipulator issue adds a URDF arm behind the same
-// interface.
+// simulations; KinematicArm is the URDF arm that carries the camera.
 #pragma once
 
 #include <Eigen/Core>
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "servosim/math/types.hpp"
 
@@ -35,7 +39,27 @@ class Plant {
   // free camera; an arm solves its inverse kinematics.
   virtual const Pose& control_pose() const = 0;
   virtual void place(const Pose& wMc) = 0;
+  // The plant's state, to put it back exactly after place() (an arm's
+  // inverse kinematics would come back only to rounding).
+  virtual Eigen::VectorXd save() const = 0;
+  virtual void restore(const Eigen::VectorXd& state) = 0;
+
+  // The command that makes the control frame move with twist v (in it): v
+  // itself for the free camera; for an arm, joint velocities q_dot = J+ v,
+  // damped near a singular configuration. Non-finite in, non-finite out.
+  virtual Eigen::VectorXd command_for(const Vector6& v) const { return Eigen::VectorXd(v); }
+
+  // Joint-space state for the log: the joints' names (empty for the free
+  // camera), their positions, and the smallest singular value of J (NaN for
+  // the free camera, whose J = I).
+  virtual std::vector<std::string> joint_names() const { return {}; }
+  virtual Eigen::VectorXd joint_positions() const { return {}; }
+  virtual double jacobian_sigma_min() const { return std::numeric_limits<double>::quiet_NaN(); }
 };
+
+// The plant of a scene: the arm carrying cameras[0] when it is on a robot,
+// else the free-flying camera.
+std::unique_ptr<Plant> make_plant(world::World& world, int control_frame);
 
 // The free-flying camera: a kinematic body moved by the exact exponential of
 // the commanded twist over one control period, wMc <- wMc exp(v dt), in its
@@ -52,11 +76,48 @@ class FreeFlyingCamera final : public Plant {
   bool apply(const Eigen::VectorXd& v, double dt) override;
   const Pose& control_pose() const override;
   void place(const Pose& wMc) override;
+  Eigen::VectorXd save() const override;
+  void restore(const Eigen::VectorXd& state) override;
 
  private:
   world::World& world_;  // shows the state: the camera (and what it carries) moves there
   int frame_;
   Pose wMc_;  // the state
+};
+
+// A fixed-base arm carrying the control frame (eye-in-hand), in the
+// kinematic actuation: q <- q + q_dot dt exactly over one control period. J
+// is the camera frame's geometric Jacobian in the camera frame, cJc =
+// cVn nJn(q) of [6.5] (engine/robot). A twist is resolved by damped least
+// squares, q_dot = J^T (J J^T + mu^2 I)^-1 v, with mu growing as the
+// smallest singular value of J falls below kSingularSigma (exact J+ v above).
+class KinematicArm final : public Plant {
+ public:
+  static constexpr double kSingularSigma = 1e-3;  // m/rad: below it, the arm is near a singular configuration
+
+  KinematicArm(world::World& world, int robot, int frame);
+
+  int dof() const override;
+  int control_frame() const override { return frame_; }
+  Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian() const override;
+  bool apply(const Eigen::VectorXd& q_dot, double dt) override;
+  Eigen::VectorXd command_for(const Vector6& v) const override;
+  const Pose& control_pose() const override;
+  // Inverse kinematics from the current q (throws std::runtime_error when the
+  // arm cannot reach wMc within its limits).
+  void place(const Pose& wMc) override;
+  Eigen::VectorXd save() const override { return joint_positions(); }
+  void restore(const Eigen::VectorXd& q) override;
+  std::vector<std::string> joint_names() const override;
+  Eigen::VectorXd joint_positions() const override;
+  double jacobian_sigma_min() const override;
+
+ private:
+  world::World& world_;
+  int robot_;
+  int frame_;
+  int link_ = -1;
+  Pose lMc_ = Pose::Identity();
 };
 
 }  // namespace servosim::host

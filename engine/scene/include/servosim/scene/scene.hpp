@@ -61,6 +61,21 @@ struct CameraIntrinsics {
   int width = 0, height = 0;
 };
 
+// A fixed-base robot arm read from a URDF file (engine/robot), its base at
+// wMb in the world. Its links are frames named "<robot>.<link>".
+struct Robot {
+  enum class Actuation { Kinematic, Dynamic };
+  std::string name;
+  std::string urdf_file;  // absolute
+  SourceMark urdf_mark;   // of the `urdf` value: URDF errors are "included from" here
+  Pose wMb = Pose::Identity();
+  // kinematic: q <- q + q_dot dt exactly (the chapter's ideal simulations).
+  Actuation actuation = Actuation::Kinematic;
+  std::vector<double> q_initial;  // rad or m; empty: solved for cameras[0]'s initial pose, or zeros
+  SourceMark q_mark;
+  SourceMark mark;
+};
+
 struct Camera {
   std::string name;
   CameraIntrinsics intrinsics;
@@ -76,6 +91,12 @@ struct Camera {
   // the desired configuration.
   std::string mount;
   Pose bMc = Pose::Identity();
+  // A camera carried by a robot's link (eye-in-hand): the robot, the link and
+  // the camera's pose in it (bMc). Its desired pose is the scene's; its
+  // initial pose, when given, is the one the arm's initial q is solved for.
+  std::string robot, robot_link;
+  bool initial_given = true;  // false: the arm's q_initial places it
+  SourceMark initial_mark, desired_mark;
   SourceMark mark;
 };
 
@@ -167,6 +188,7 @@ struct Scene {
   std::string directory;  // its directory (scene-relative paths resolve here)
   unsigned seed = 0;
   std::vector<Body> bodies;
+  std::vector<Robot> robots;
   std::vector<Target> targets;
   std::vector<Camera> cameras;
   std::vector<Frame> frames;
@@ -178,6 +200,7 @@ struct Scene {
   std::vector<std::string> plugin_path;  // absolute directories
 
   const Body* find_body(const std::string& name) const;
+  const Robot* find_robot(const std::string& name) const;
   const Target* find_target(const std::string& name) const;
   const Camera* find_camera(const std::string& name) const;
   const Frame* find_frame(const std::string& name) const;

@@ -36,6 +36,7 @@ class World {
   // the WorldModel's): look them up once.
   int frame_index(const std::string& name) const;
   const std::string& frame_name(int index) const;
+  const WorldModel::FrameSpec& frame_spec(int index) const { return model_.frames().at(static_cast<std::size_t>(index)); }
   int frame_count() const;
 
   // Pose of a frame in the world now, or with the cameras at their desired
@@ -49,6 +50,13 @@ class World {
   // frames it carries follow. Throws std::logic_error for a body or a mounted
   // camera.
   void set_camera_pose(int frame, const Pose& wMc);
+
+  // The robots (WorldModel::robots(), same indices) and their joint
+  // positions: setting q moves the robot's link frames and what they carry.
+  int robot_count() const { return static_cast<int>(q_.size()); }
+  const WorldModel::RobotSpec& robot(int index) const;
+  const robot::VectorX& robot_q(int index) const;
+  void set_robot_q(int index, const robot::VectorX& q);
 
   // Advances the world by dt: scripted bodies move by the exact integral of
   // their constant velocity, in world axes about the body's own origin
@@ -72,6 +80,7 @@ class World {
   const WorldModel& model_;
   std::vector<Frame> frames_;
   std::unique_ptr<Bullet> bullet_;
+  std::vector<robot::VectorX> q_;  // each robot's joint positions
   long steps_ = 0;
   double time_ = 0.0;
 };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "servosim/math/types.hpp"
+#include "servosim/robot/robot_model.hpp"
 #include "servosim/scene/scene.hpp"
 
 namespace servosim::world {
@@ -21,15 +22,16 @@ struct MeshData {
 
 class WorldModel {
  public:
-  // Frames, in this order: the bodies, the cameras, the scene's frames, and
-  // "world". Throws std::runtime_error naming the body and the file when a
+  // Frames, in this order: the bodies, the robots' links ("<robot>.<link>"),
+  // the cameras, the scene's frames, and "world". Robot errors (a URDF, a
+  // link, a pose the arm cannot reach) are scene::SceneErrors at their line. Throws std::runtime_error naming the body and the file when a
   // mesh cannot be read or holds no triangle, std::invalid_argument for a
   // mount or relative_to that names no earlier frame.
   explicit WorldModel(const scene::Scene& scene);
 
   struct FrameSpec {
     std::string name;
-    enum class Kind { Body, Camera, Frame, World } kind = Kind::Body;
+    enum class Kind { Body, Link, Camera, Frame, World } kind = Kind::Body;
     Pose wMf_initial = Pose::Identity();
     Pose wMf_desired = Pose::Identity();  // cameras: their desired pose
     Vector3 linear_velocity = Vector3::Zero();   // bodies: scripted, world axes
@@ -40,14 +42,33 @@ class WorldModel {
     Pose bMf = Pose::Identity();
     int desired_relative_to = -1;                // a camera's desired pose kept relative to this body
     Pose oMf_desired = Pose::Identity();
+    int robot = -1, link = -1;  // a robot's link: its robot and link index
+    bool own_desired = false;   // a camera on a robot: its desired pose is the scene's, not the carrier's
   };
+
+  // A robot of the scene: its model (read once from its URDF), its base in
+  // the world, and the joint positions it starts from and would reach the
+  // controlled camera's desired pose with (inverse kinematics), if it carries
+  // that camera.
+  struct RobotSpec {
+    std::string name;
+    std::shared_ptr<const robot::RobotModel> model;
+    Pose wMb = Pose::Identity();
+    robot::VectorX q_initial, q_desired;
+    int first_link_frame = -1;  // the frames of its links, in link order
+    scene::Robot::Actuation actuation = scene::Robot::Actuation::Kinematic;
+  };
+  const std::vector<RobotSpec>& robots() const { return robots_; }
 
   const std::vector<FrameSpec>& frames() const { return frames_; }
   int frame_index(const std::string& name) const;
   double physics_step() const { return physics_step_; }
 
  private:
+  void add_robot(const scene::Scene& scene, std::size_t index);
+
   std::vector<FrameSpec> frames_;
+  std::vector<RobotSpec> robots_;
   double physics_step_ = 0.001;
 };
 

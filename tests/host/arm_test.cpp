@@ -1,0 +1,194 @@
+// The camera in the hand of the 6-R arm (scenes/arm_ibvs_square.yaml),
+// kinematic actuation: the run converges; the joints follow q <- q + q_dot dt
+// exactly, inside their limits; q_dot moves the camera with the twist the
+// controller asked for (J q_dot = v); the camera's path relative to the
+// square is the free-flying camera's of square_ibvs_mean.yaml, to the
+// difference between a constant joint rate and a constant camera twist over
+// a period. And a pose the arm cannot reach is refused at its line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/SVD>
+
+#include "servosim/host/model.hpp"
+#include "servosim/host/simulation.hpp"
+#include "servosim/math/theta_u.hpp"
+#include "servosim/output/log_columns.hpp"
+#include "servosim/robot/urdf.hpp"
+#include "servosim/scene/scene_loader.hpp"
+
+namespace servosim {
+namespace {
+
+const std::string kScenes = std::string(SERVOSIM_SOURCE_DIR) + "/scenes/";
+
+struct ArmRun {
+  scene::Scene scene;
+  host::RunResult result;
+  std::vector<Pose> cMo;  // at the start of every iteration, then the final pose
+};
+
+ArmRun run_scene(const scene::Scene& scene) {
+  ArmRun r{scene, {}, {}};
+  const loader::PluginRegistry registry = host::registry_for(r.scene);
+  host::Simulation sim(r.scene, registry);
+  const Pose wMo = r.scene.find_body("target")->wMb;
+  do {
+    r.cMo.push_back(sim.wMc().inverse() * wMo);
+  } while (sim.step());
+  r.cMo.push_back(sim.wMc().inverse() * wMo);
+  r.result = sim.result();
+  return r;
+}
+
+class ArmIbvs : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    arm_ = new ArmRun(run_scene(scene::load_scene(kScenes + "arm_ibvs_square.yaml")));
+    free_ = new ArmRun(run_scene(scene::load_scene(kScenes + "square_ibvs_mean.yaml")));
+  }
+  static void TearDownTestSuite() {
+    delete arm_;
+    delete free_;
+  }
+  static ArmRun* arm_;
+  static ArmRun* free_;
+};
+ArmRun* ArmIbvs::arm_ = nullptr;
+ArmRun* ArmIbvs::free_ = nullptr;
+
+TEST_F(ArmIbvs, Converges) {
+  const output::Summary& s = arm_->result.summary;
+  ASSERT_TRUE(s.converged) << s.reason << ": " << s.message;
+  EXPECT_LT(s.final_translation_error_m, 1e-5);
+  EXPECT_LT(s.final_rotation_error_deg, 1e-3);
+}
+
+TEST_F(ArmIbvs, JointsFollowTheirVelocitiesExactlyWithinTheLimits) {
+  const output::RunLog& log = arm_->result.log;
+  const robot::RobotModel robot = robot::load_urdf(arm_->scene.robots[0].urdf_file);
+  const double dt = arm_->scene.timing.control_period;
+  ASSERT_GT(log.num_rows(), 10u);
+  for (int i = 0; i < robot.dof(); ++i) {
+    const std::string name = robot.actuated_joint(i).name;
+    const auto q = log.column("q_" + name);
+    const auto q_dot = log.column("qdot_" + name);
+    for (std::size_t k = 0; k + 1 < q.size(); ++k) {
+      EXPECT_NEAR(q[k + 1], q[k] + dt * q_dot[k], 1e-15 * std::max(1.0, std::abs(q[k]))) << name << ", row " << k;
+      EXPECT_GE(q[k], robot.lower_limits()(i));
+      EXPECT_LE(q[k], robot.upper_limits()(i));
+    }
+  }
+}
+
+// J(q) q_dot = v: the joint velocities give the camera the twist the
+// controller commanded (the arm is far from singular here: no damping), and
+// the logged sigma_min is J's smallest singular value, recomputed here from
+// the logged q with Eigen's SVD.
+TEST_F(ArmIbvs, JointVelocitiesGiveTheCommandedTwist) {
+  const output::RunLog& log = arm_->result.log;
+  const robot::RobotModel robot = robot::load_urdf(arm_->scene.robots[0].urdf_file);
+  const scene::Camera& camera = arm_->scene.cameras[0];
+  const int link = robot.link_index(camera.robot_link);
+  for (std::size_t k = 0; k < log.num_rows(); k += 37) {
+    robot::VectorX q(robot.dof()), q_dot(robot.dof());
+    for (int i = 0; i < robot.dof(); ++i) {
+      q(i) = log.at(k, "q_" + robot.actuated_joint(i).name);
+      q_dot(i) = log.at(k, "qdot_" + robot.actuated_joint(i).name);
+    }
+    Vector6 v;
+    for (int i = 0; i < 6; ++i) v(i) = log.at(k, output::columns::twist[i]);
+    const robot::Matrix6X J = robot.jacobian(q, link, camera.bMc, robot::Expressed::Frame);
+    EXPECT_LT((J * q_dot - v).norm(), 1e-12 * std::max(1.0, v.norm())) << "row " << k;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+    EXPECT_NEAR(log.at(k, "J_sigma_min"), svd.singularValues()(5), 1e-12) << "row " << k;
+    EXPECT_GT(log.at(k, "J_sigma_min"), 0.1);
+  }
+}
+
+// The same task as the free-flying camera's: the camera takes the same path
+// relative to the square, up to the difference between a joint rate held
+// constant over a period and a camera twist held constant (second order per
+// period, so first order over a run): measured 2026-12-16, 0.67 mm and
+// 0.13 deg at most at dt = 40 ms, and four times less at dt = 10 ms.
+struct PathDifference {
+  double translation = 0.0, rotation_deg = 0.0;
+};
+
+PathDifference path_difference(const ArmRun& a, const ArmRun& b) {
+  PathDifference d;
+  for (std::size_t k = 0; k < std::min(a.cMo.size(), b.cMo.size()); ++k) {
+    d.translation = std::max(d.translation, (a.cMo[k].translation() - b.cMo[k].translation()).norm());
+    d.rotation_deg = std::max(d.rotation_deg, theta_u_from_rotation(a.cMo[k].linear() * b.cMo[k].linear().transpose())
+                                                      .norm() * 180.0 / M_PI);
+  }
+  return d;
+}
+
+TEST_F(ArmIbvs, CameraPathIsTheFreeFlyingCamerasOfTheSameTask) {
+  ASSERT_TRUE(free_->result.summary.converged);
+  EXPECT_NEAR(static_cast<double>(arm_->cMo.size()), static_cast<double>(free_->cMo.size()), 1.0);
+  const PathDifference d = path_difference(*arm_, *free_);
+  std::cout << "arm vs free-flying camera, dt = 40 ms: " << d.translation * 1e3 << " mm, " << d.rotation_deg
+            << " deg at most\n";
+  EXPECT_LT(d.translation, 1e-3);
+  EXPECT_LT(d.rotation_deg, 0.2);
+  // First order in dt: a quarter of the period, a quarter of the difference.
+  const auto finer = [](const std::string& file) {
+    scene::Scene s = scene::load_scene(kScenes + file);
+    s.timing.control_period = 0.01;
+    s.stop.max_iterations = 4 * s.stop.max_iterations;
+    return run_scene(s);
+  };
+  const PathDifference f = path_difference(finer("arm_ibvs_square.yaml"), finer("square_ibvs_mean.yaml"));
+  std::cout << "dt = 10 ms: " << f.translation * 1e3 << " mm, " << f.rotation_deg << " deg\n";
+  EXPECT_NEAR(f.translation / d.translation, 0.25, 0.08);
+  EXPECT_NEAR(f.rotation_deg / d.rotation_deg, 0.25, 0.08);
+}
+
+TEST(ArmScene, APoseTheArmCannotReachIsRefusedAtItsLine) {
+  std::string text = R"(robots:
+  - name: arm
+    urdf: ../../../assets/robots/servosim_arm6.urdf
+world:
+  bodies:
+    - name: target
+      pose: {translation: [3.0, 0, 0], rpy_deg: [180, 0, 0]}
+targets:
+  - {name: square, body: target, points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]]}
+cameras:
+  - name: camera
+    intrinsics: {fx: 800, fy: 800, cx: 320, cy: 240, width: 640, height: 480}
+    robot: {name: arm, link: tool0}
+    relative_to: target
+    desired_cMo: {translation: [0, 0, 0.75]}
+sensors:
+  - {name: p, plugin: camera_points, camera: camera, params: {target: square}}
+controller: {plugin: regulator, gain: 0.5}
+)";
+  const std::string file = std::string(SERVOSIM_TEST_SCENES) + "/arm_far.yaml";
+  const scene::Scene far = scene::load_scene_from_string(text, file);
+  try {
+    host::make_model(far);
+    FAIL() << "an unreachable desired pose was accepted";
+  } catch (const scene::SceneError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(file + ":15:18: cameras[0].desired: robot 'arm' cannot put camera", 0), 0u)
+        << e.what();
+  }
+  // A link the URDF does not have.
+  text.replace(text.find("link: tool0"), 11, "link: hand");
+  try {
+    host::make_model(scene::load_scene_from_string(text, file));
+    FAIL() << "an unknown link was accepted";
+  } catch (const scene::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("cameras[0].robot.link: 'hand' names no link of robot 'arm'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace servosim
