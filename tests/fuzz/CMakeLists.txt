@@ -14,8 +14,8 @@ target_compile_definitions(fuzz_scene_loader_fuzz_test PRIVATE ${fuzz_defines})
 # The command loads every plugin the shipped scenes name.
 servosim_add_test(fuzz_scene_fuzz_test scene_fuzz_test.cpp LIBS servosim_fuzz_mutator)
 target_compile_definitions(fuzz_scene_fuzz_test PRIVATE ${fuzz_defines})
-add_dependencies(fuzz_scene_fuzz_test servosim camera_points camera_lines camera_moments camera_sphere pose3d regulator
-                 tracking hybrid)
+add_dependencies(fuzz_scene_fuzz_test servosim camera_points camera_lines camera_moments camera_sphere pose3d proximity
+                 regulator tracking hybrid)
 
 # libFuzzer: clang only, and only in the sanitizer configuration
 #   cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \

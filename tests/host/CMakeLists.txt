@@ -20,8 +20,8 @@ servosim_host_test(closed_loop_test camera_points camera_lines camera_moments ca
 servosim_host_test(plugin_faults_test camera_points regulator host_fixture_faulty_sensor host_fixture_faulty_controller)
 servosim_host_test(cli_test servosim camera_points pose3d regulator)
 servosim_host_test(setup_test camera_points regulator)
-servosim_host_test(jacobian_check_test servosim camera_points camera_lines camera_moments camera_sphere pose3d regulator
-                   tracking hybrid host_fixture_wrong_jacobian)
+servosim_host_test(jacobian_check_test servosim camera_points camera_lines camera_moments camera_sphere pose3d proximity
+                   regulator tracking hybrid host_fixture_wrong_jacobian)
 servosim_host_test(seams_test camera_points camera_sphere regulator hybrid host_fixture_faulty_sensor
                    host_fixture_rank_deficient_sensor)
 servosim_host_test(host_stages_test camera_points regulator host_fixture_faulty_sensor)

@@ -16,3 +16,13 @@ servosim_sensor_test(camera_lines)
 servosim_sensor_test(camera_moments)
 servosim_sensor_test(camera_sphere)
 servosim_sensor_test(camera_points)
+servosim_sensor_test(proximity)
+
+# The proximity scenes run whole (scenes/proximity_planar_rest.yaml and
+# tests/host/scenes/proximity_noisy.yaml), linking what tests/host links.
+servosim_add_test(sensors_proximity_scene_test proximity_scene_test.cpp
+                  LIBS servosim_host servosim_scene servosim_world servosim_vs servosim_math)
+target_compile_definitions(sensors_proximity_scene_test PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SERVOSIM_TEST_SCENES="${PROJECT_SOURCE_DIR}/tests/host/scenes"
+                           SERVOSIM_CLI="$<TARGET_FILE:servosim>")
+add_dependencies(sensors_proximity_scene_test proximity regulator servosim)

@@ -1,0 +1,1 @@
+servosim_add_plugin(proximity SOURCES proximity.cpp)
