@@ -11,3 +11,13 @@ target_link_libraries(loop_bench PRIVATE servosim_host servosim_scene benchmark:
 target_compile_definitions(loop_bench PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 servosim_defaults(loop_bench)
 add_dependencies(loop_bench camera_points regulator)
+
+# Where ViSP is installed (cmake/ViSPReference.cmake), both benches also time
+# ViSP doing the same work in the same run and print servosim / ViSP ratios;
+# without it they build and run servosim's benchmarks alone.
+if(SERVOSIM_HAVE_VISP)
+  foreach(bench vs_bench loop_bench)
+    target_link_libraries(${bench} PRIVATE servosim_visp_reference)
+    target_compile_definitions(${bench} PRIVATE SERVOSIM_BENCH_VISP=1)
+  endforeach()
+endif()

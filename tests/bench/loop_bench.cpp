@@ -3,8 +3,26 @@
 // calls the regulator plugin (C = (1/2 L + 1/2 L*)+ [6.86]), computes the
 // diagnostics (rank, condition number, [6.66] stability product), logs the
 // row in memory and moves the camera by exp(v dt). Reports iterations/s.
+// Where ViSP is installed (SERVOSIM_BENCH_VISP), the same task also runs as
+// ViSP's tutorial loop in the same run, and the servosim / ViSP ratios are
+// printed at the end (bench_ratios.hpp).
 #include <benchmark/benchmark.h>
 
+#if SERVOSIM_BENCH_VISP
+#include <visp3/core/vpColVector.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpMath.h>
+#include <visp3/core/vpPoint.h>
+#include <visp3/robot/vpSimulatorCamera.h>
+#include <visp3/visual_features/vpFeatureBuilder.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpServo.h>
+#endif
+
+#include <string>
+#include <vector>
+
+#include "bench_ratios.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/scene/scene_loader.hpp"
@@ -35,6 +53,85 @@ BENCHMARK(BM_Loop4PointIbvsMean)->Unit(benchmark::kMillisecond);
 void BM_Loop4PointIbvsCurrent(benchmark::State& state) { run_loop(state, "square_ibvs_current.yaml"); }
 BENCHMARK(BM_Loop4PointIbvsCurrent)->Unit(benchmark::kMillisecond);
 
+#if SERVOSIM_BENCH_VISP
+// The same task as ViSP's 4-point tutorial loop (as tests/host/
+// visp_parity_test.cpp, which checks that it follows servosim's run
+// iteration by iteration), counted as ours: set-up untimed, then every
+// iteration up to and including the one that sees |e| < the scene's
+// stop.error_norm, at most stop.max_iterations; gain and period from the
+// scene too. Per iteration: robot.getPosition, cMo = wMc^-1 wMo, the 4
+// points projected (vpPoint::track) into their features, computeControlLaw,
+// robot.setVelocity (wMc <- wMc exp(v dt)). Not in it, and in ours: the
+// plugin calls through the C ABI and the stacking of s, s*, L, the
+// diagnostics (rank and condition number of the law's matrix; with mean,
+// the [6.66] stability product), the log row, the stop rules beyond |e|.
+void run_visp_loop(benchmark::State& state, const char* scene_file, vpServo::vpServoIteractionMatrixType type) {
+  const scene::Scene scene = scene::load_scene(std::string(SERVOSIM_SOURCE_DIR) + "/scenes/" + scene_file);
+  const double threshold = scene.stop.error_norm;
+  long iterations = 0;
+  for (auto _ : state) {
+    state.PauseTiming();  // set-up (task, features, s*, simulated camera) is not the loop
+    const vpHomogeneousMatrix cdMo(0, 0, 0.75, 0, 0, 0);
+    vpHomogeneousMatrix cMo(0.15, -0.1, 1.0, vpMath::rad(10), vpMath::rad(-10), vpMath::rad(50));
+    vpPoint point[4];
+    point[0].setWorldCoordinates(-0.1, -0.1, 0);
+    point[1].setWorldCoordinates(0.1, -0.1, 0);
+    point[2].setWorldCoordinates(0.1, 0.1, 0);
+    point[3].setWorldCoordinates(-0.1, 0.1, 0);
+    vpFeaturePoint p[4], pd[4];  // vpServo keeps pointers to them: they outlive the task
+    vpServo task;
+    task.setServo(vpServo::EYEINHAND_CAMERA);
+    task.setInteractionMatrixType(type);
+    task.setLambda(scene.controller.gain.constant);
+    for (unsigned i = 0; i < 4; ++i) {
+      point[i].track(cdMo);
+      vpFeatureBuilder::create(pd[i], point[i]);
+      point[i].track(cMo);
+      vpFeatureBuilder::create(p[i], point[i]);
+      task.addFeature(p[i], pd[i]);
+    }
+    vpSimulatorCamera robot;
+    robot.setSamplingTime(scene.timing.control_period);
+    vpHomogeneousMatrix wMc = robot.getPosition();
+    const vpHomogeneousMatrix wMo = wMc * cMo;
+    state.ResumeTiming();
+    for (long k = 0; k < scene.stop.max_iterations; ++k) {
+      robot.getPosition(wMc);
+      cMo = wMc.inverse() * wMo;
+      for (unsigned i = 0; i < 4; ++i) {
+        point[i].track(cMo);
+        vpFeatureBuilder::create(p[i], point[i]);
+      }
+      const vpColVector v = task.computeControlLaw();
+      ++iterations;
+      if (task.getError().sumSquare() < threshold * threshold) break;
+      robot.setVelocity(vpRobot::CAMERA_FRAME, v);
+    }
+  }
+  state.counters["iterations/s"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kIsRate);
+  state.counters["iterations/run"] = static_cast<double>(iterations) / static_cast<double>(state.iterations());
+}
+
+void BM_Loop4PointIbvsMean_ViSP(benchmark::State& state) {
+  run_visp_loop(state, "square_ibvs_mean.yaml", vpServo::MEAN);
+}
+BENCHMARK(BM_Loop4PointIbvsMean_ViSP)->Unit(benchmark::kMillisecond);
+
+void BM_Loop4PointIbvsCurrent_ViSP(benchmark::State& state) {
+  run_visp_loop(state, "square_ibvs_current.yaml", vpServo::CURRENT);
+}
+BENCHMARK(BM_Loop4PointIbvsCurrent_ViSP)->Unit(benchmark::kMillisecond);
+#endif
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  std::vector<servosim::bench::RatioPair> pairs;
+#if SERVOSIM_BENCH_VISP
+  pairs = {{"whole loop, C = (1/2 L + 1/2 L*)+ (mean)", "BM_Loop4PointIbvsMean", "BM_Loop4PointIbvsMean_ViSP",
+            "iterations/s"},
+           {"whole loop, C = L+ (current)", "BM_Loop4PointIbvsCurrent", "BM_Loop4PointIbvsCurrent_ViSP",
+            "iterations/s"}};
+#endif
+  return servosim::bench::run_with_ratios(argc, argv, pairs);
+}

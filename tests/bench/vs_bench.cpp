@@ -1,10 +1,24 @@
 // Micro-benchmarks of the interaction-matrix library (README "Performance").
-// The reference: ViSP 3.5 takes ~6 us for vpServo::computeControlLaw on 4
-// points and ~2.7 us for an 8x6 pseudo-inverse on these 2-core machines.
+// Where ViSP is installed (SERVOSIM_BENCH_VISP), the control law and the 8x6
+// pseudo-inverse are also timed in ViSP 3.5, the reference, on the same
+// input in the same run, and the servosim / ViSP ratios printed at the end
+// (bench_ratios.hpp).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/SVD>
 
+#if SERVOSIM_BENCH_VISP
+#include <visp3/core/vpColVector.h>
+#include <visp3/core/vpMatrix.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpServo.h>
+#endif
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "bench_ratios.hpp"
 #include "servosim/math/linalg.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/math/theta_u.hpp"
@@ -79,6 +93,44 @@ void BM_FourPointControlLaw(benchmark::State& state, PseudoInverse pinv) {
 BENCHMARK_CAPTURE(BM_FourPointControlLaw, qr, [](const InteractionMatrix<8>& L) { return pseudo_inverse_tall(L); });
 BENCHMARK_CAPTURE(BM_FourPointControlLaw, svd, [](const InteractionMatrix<8>& L) { return pseudo_inverse(L); });
 
+#if SERVOSIM_BENCH_VISP
+// The same evaluation in ViSP, as a ViSP program writes it: the 4
+// vpFeaturePoint set to (x, y, Z), then vpServo::computeControlLaw() with
+// the CURRENT interaction matrix, which computes L from the features, its
+// (SVD) pseudo-inverse and v. ViSP does more than ours per call: it keeps
+// the task Jacobian, its pseudo-inverse and rank, and forms W+W = J+ J and
+// I - W+W (for secondary tasks; all set after a call, through its getters).
+// The set-up checks once that ViSP's v is ours.
+void BM_FourPointControlLaw_ViSP(benchmark::State& state) {
+  FourPoints f;
+  const double lambda = 0.5;
+  vpFeaturePoint p[4], pd[4];  // vpServo keeps pointers to them: they outlive the task
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(lambda);
+  for (int i = 0; i < 4; ++i) {
+    pd[i].buildFrom(f.s_star(2 * i), f.s_star(2 * i + 1), 0.75);
+    p[i].buildFrom(f.s(2 * i), f.s(2 * i + 1), f.Z(i));
+    task.addFeature(p[i], pd[i]);
+  }
+  const Vector6 ours = -lambda * (pseudo_inverse(points_interaction<4>(f.s, f.Z)) * (f.s - f.s_star));
+  const vpColVector first = task.computeControlLaw();
+  for (unsigned i = 0; i < 6; ++i)
+    if (!(std::abs(first[i] - ours(static_cast<int>(i))) < 1e-12)) {
+      state.SkipWithError("ViSP's velocity is not servosim's: not the same work");
+      return;
+    }
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.s);
+    for (int i = 0; i < 4; ++i) p[i].set_xyZ(f.s(2 * i), f.s(2 * i + 1), f.Z(i));
+    vpColVector v = task.computeControlLaw();
+    benchmark::DoNotOptimize(v);
+  }
+}
+BENCHMARK(BM_FourPointControlLaw_ViSP);
+#endif
+
 void BM_PseudoInverse8x6(benchmark::State& state) {
   FourPoints f;
   const InteractionMatrix<8> L = points_interaction<4>(f.s, f.Z);
@@ -90,6 +142,47 @@ void BM_PseudoInverse8x6(benchmark::State& state) {
 }
 BENCHMARK(BM_PseudoInverse8x6);
 
+// The same through the SVD, the algorithm ViSP's pseudo-inverse uses.
+void BM_PseudoInverse8x6_SVD(benchmark::State& state) {
+  FourPoints f;
+  const InteractionMatrix<8> L = points_interaction<4>(f.s, f.Z);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(L);
+    const Eigen::Matrix<double, 6, 8> L_pinv = pseudo_inverse(L);
+    benchmark::DoNotOptimize(L_pinv);
+  }
+}
+BENCHMARK(BM_PseudoInverse8x6_SVD);
+
+#if SERVOSIM_BENCH_VISP
+// ViSP's 8x6 pseudo-inverse of the same L, singular values below 1e-6 of the
+// largest dropped as ours (kDefaultRankTolerance), into a vpMatrix kept
+// across iterations (the overload that can reuse its storage).
+void BM_PseudoInverse8x6_ViSP(benchmark::State& state) {
+  FourPoints f;
+  const InteractionMatrix<8> L = points_interaction<4>(f.s, f.Z);
+  vpMatrix L_visp(8, 6), L_pinv;
+  for (unsigned r = 0; r < 8; ++r)
+    for (unsigned c = 0; c < 6; ++c) L_visp[r][c] = L(static_cast<int>(r), static_cast<int>(c));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(L_visp);
+    const unsigned rank = L_visp.pseudoInverse(L_pinv, kDefaultRankTolerance);
+    benchmark::DoNotOptimize(rank);
+    benchmark::DoNotOptimize(L_pinv);
+  }
+}
+BENCHMARK(BM_PseudoInverse8x6_ViSP);
+#endif
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  std::vector<servosim::bench::RatioPair> pairs;
+#if SERVOSIM_BENCH_VISP
+  pairs = {{"control law, QR pseudo-inverse", "BM_FourPointControlLaw/qr", "BM_FourPointControlLaw_ViSP", ""},
+           {"control law, SVD pseudo-inverse", "BM_FourPointControlLaw/svd", "BM_FourPointControlLaw_ViSP", ""},
+           {"8x6 pseudo-inverse, QR (ViSP: SVD)", "BM_PseudoInverse8x6", "BM_PseudoInverse8x6_ViSP", ""},
+           {"8x6 pseudo-inverse, SVD", "BM_PseudoInverse8x6_SVD", "BM_PseudoInverse8x6_ViSP", ""}};
+#endif
+  return servosim::bench::run_with_ratios(argc, argv, pairs);
+}
