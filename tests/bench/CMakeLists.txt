@@ -19,5 +19,6 @@ if(SERVOSIM_HAVE_VISP)
   foreach(bench vs_bench loop_bench)
     target_link_libraries(${bench} PRIVATE servosim_visp_reference)
     target_compile_definitions(${bench} PRIVATE SERVOSIM_BENCH_VISP=1)
+    target_include_directories(${bench} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # visp_square_task.hpp
   endforeach()
 endif()

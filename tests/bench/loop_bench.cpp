@@ -10,13 +10,8 @@
 
 #if SERVOSIM_BENCH_VISP
 #include <visp3/core/vpColVector.h>
-#include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/core/vpMath.h>
-#include <visp3/core/vpPoint.h>
-#include <visp3/robot/vpSimulatorCamera.h>
-#include <visp3/visual_features/vpFeatureBuilder.h>
-#include <visp3/visual_features/vpFeaturePoint.h>
-#include <visp3/vs/vpServo.h>
+
+#include "visp_square_task.hpp"
 #endif
 
 #include <string>
@@ -71,41 +66,15 @@ void run_visp_loop(benchmark::State& state, const char* scene_file, vpServo::vpS
   long iterations = 0;
   for (auto _ : state) {
     state.PauseTiming();  // set-up (task, features, s*, simulated camera) is not the loop
-    const vpHomogeneousMatrix cdMo(0, 0, 0.75, 0, 0, 0);
-    vpHomogeneousMatrix cMo(0.15, -0.1, 1.0, vpMath::rad(10), vpMath::rad(-10), vpMath::rad(50));
-    vpPoint point[4];
-    point[0].setWorldCoordinates(-0.1, -0.1, 0);
-    point[1].setWorldCoordinates(0.1, -0.1, 0);
-    point[2].setWorldCoordinates(0.1, 0.1, 0);
-    point[3].setWorldCoordinates(-0.1, 0.1, 0);
-    vpFeaturePoint p[4], pd[4];  // vpServo keeps pointers to them: they outlive the task
-    vpServo task;
-    task.setServo(vpServo::EYEINHAND_CAMERA);
-    task.setInteractionMatrixType(type);
-    task.setLambda(scene.controller.gain.constant);
-    for (unsigned i = 0; i < 4; ++i) {
-      point[i].track(cdMo);
-      vpFeatureBuilder::create(pd[i], point[i]);
-      point[i].track(cMo);
-      vpFeatureBuilder::create(p[i], point[i]);
-      task.addFeature(p[i], pd[i]);
-    }
-    vpSimulatorCamera robot;
-    robot.setSamplingTime(scene.timing.control_period);
-    vpHomogeneousMatrix wMc = robot.getPosition();
-    const vpHomogeneousMatrix wMo = wMc * cMo;
+    test::VispSquareTask visp(type, scene.timing.control_period);
+    visp.task.setLambda(scene.controller.gain.constant);
     state.ResumeTiming();
     for (long k = 0; k < scene.stop.max_iterations; ++k) {
-      robot.getPosition(wMc);
-      cMo = wMc.inverse() * wMo;
-      for (unsigned i = 0; i < 4; ++i) {
-        point[i].track(cMo);
-        vpFeatureBuilder::create(p[i], point[i]);
-      }
-      const vpColVector v = task.computeControlLaw();
+      visp.track();
+      const vpColVector v = visp.task.computeControlLaw();
       ++iterations;
-      if (task.getError().sumSquare() < threshold * threshold) break;
-      robot.setVelocity(vpRobot::CAMERA_FRAME, v);
+      if (visp.task.getError().sumSquare() < threshold * threshold) break;
+      visp.robot.setVelocity(vpRobot::CAMERA_FRAME, v);
     }
   }
   state.counters["iterations/s"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kIsRate);

@@ -6,14 +6,7 @@
 // is installed (cmake/ViSPReference.cmake; CI installs it).
 #include <gtest/gtest.h>
 
-#include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/core/vpMath.h>
-#include <visp3/core/vpPoint.h>
-#include <visp3/robot/vpSimulatorCamera.h>
-#include <visp3/visual_features/vpFeatureBuilder.h>
-#include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpAdaptiveGain.h>
-#include <visp3/vs/vpServo.h>
 
 #include <algorithm>
 #include <cmath>
@@ -24,6 +17,7 @@
 #include "servosim/host/simulation.hpp"
 #include "servosim/output/log_columns.hpp"
 #include "servosim/scene/scene_loader.hpp"
+#include "visp_square_task.hpp"
 
 namespace servosim {
 namespace {
@@ -46,48 +40,20 @@ struct Case {
   bool adaptive;                           // vpAdaptiveGain(4, 0.4, 30), else lambda = 0.5
 };
 
-// The ViSP program: ViSP's own 4-point tutorial (cdMo, cMo, points as in
-// scenes/common/square_world.yaml), stopped at |e|^2 < threshold^2.
+// The ViSP program: ViSP's own 4-point tutorial (visp_square_task.hpp),
+// stopped at |e|^2 < threshold^2.
 std::vector<Iteration> run_visp(const Case& c, double threshold, int max_iterations) {
-  const vpHomogeneousMatrix cdMo(0, 0, 0.75, 0, 0, 0);
-  vpHomogeneousMatrix cMo(0.15, -0.1, 1.0, vpMath::rad(10), vpMath::rad(-10), vpMath::rad(50));
-  vpPoint point[4];
-  point[0].setWorldCoordinates(-0.1, -0.1, 0);
-  point[1].setWorldCoordinates(0.1, -0.1, 0);
-  point[2].setWorldCoordinates(0.1, 0.1, 0);
-  point[3].setWorldCoordinates(-0.1, 0.1, 0);
-
-  vpServo task;
-  task.setServo(vpServo::EYEINHAND_CAMERA);
-  task.setInteractionMatrixType(c.visp_type);
+  test::VispSquareTask visp(c.visp_type, 0.040);
   if (c.adaptive)
-    task.setLambda(vpAdaptiveGain(4, 0.4, 30));
+    visp.task.setLambda(vpAdaptiveGain(4, 0.4, 30));
   else
-    task.setLambda(0.5);
-  vpFeaturePoint p[4], pd[4];
-  for (unsigned i = 0; i < 4; ++i) {
-    point[i].track(cdMo);
-    vpFeatureBuilder::create(pd[i], point[i]);
-    point[i].track(cMo);
-    vpFeatureBuilder::create(p[i], point[i]);
-    task.addFeature(p[i], pd[i]);
-  }
-  vpSimulatorCamera robot;
-  robot.setSamplingTime(0.040);
-  vpHomogeneousMatrix wMc = robot.getPosition();
-  const vpHomogeneousMatrix wMo = wMc * cMo;
-
+    visp.task.setLambda(0.5);
   std::vector<Iteration> out;
   for (int k = 0; k < max_iterations; ++k) {
-    robot.getPosition(wMc);
-    cMo = wMc.inverse() * wMo;
-    for (unsigned i = 0; i < 4; ++i) {
-      point[i].track(cMo);
-      vpFeatureBuilder::create(p[i], point[i]);
-    }
-    const vpColVector v = task.computeControlLaw();
+    const vpHomogeneousMatrix cMo = visp.track();
+    const vpColVector v = visp.task.computeControlLaw();
     Iteration it;
-    it.error_norm = std::sqrt(task.getError().sumSquare());
+    it.error_norm = std::sqrt(visp.task.getError().sumSquare());
     for (unsigned i = 0; i < 6; ++i) it.v(i) = v[i];
     for (unsigned r = 0; r < 4; ++r)
       for (unsigned col = 0; col < 4; ++col) it.cMo(r, col) = cMo[r][col];
@@ -95,8 +61,8 @@ std::vector<Iteration> run_visp(const Case& c, double threshold, int max_iterati
     // vpSimulatorCamera would scale a velocity beyond 1 m/s or 90 deg/s
     // down; servosim's free-flying camera does not: the comparison holds
     // only while ViSP's stays below (checked by the caller).
-    robot.setVelocity(vpRobot::CAMERA_FRAME, v);
-    if (task.getError().sumSquare() < threshold * threshold) break;
+    visp.robot.setVelocity(vpRobot::CAMERA_FRAME, v);
+    if (visp.task.getError().sumSquare() < threshold * threshold) break;
   }
   return out;
 }

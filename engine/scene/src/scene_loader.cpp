@@ -124,6 +124,27 @@ Pose read_pose(const YamlNode& node, const std::string& path) {
 
 // ---- world ------------------------------------------------------------------
 
+// A file the scene names (a mesh, a URDF): the path as written, resolved
+// against the writing file's directory, checked to be a regular file within
+// `max_bytes` (never opened here). Returns the absolute path.
+std::string read_file_name(const YamlNode& node, const std::string& path, std::uintmax_t max_bytes,
+                           const std::string& what) {
+  const std::string written = read_string(node, path);
+  if (const auto problem = detail::path_problem(written))
+    fail(node.mark, path, "expected a file name, got " + echoed(written) + ": " + *problem);
+  const std::string resolved = resolve_path(node, written);
+  const detail::FileCheck check = detail::check_regular_file(resolved, max_bytes, "a " + what);
+  if (check.problem == "no such file")
+    fail(node.mark, path,
+         "no " + what + " " + echoed(written, kEchoPathChars) + " (looked for " + printable(resolved, kEchoPathChars) +
+             ")");
+  if (!check.problem.empty())
+    fail(node.mark, path,
+         "cannot read " + what + " " + echoed(written, kEchoPathChars) + " (looked for " +
+             printable(resolved, kEchoPathChars) + "): " + check.problem);
+  return resolved;
+}
+
 Shape read_shape(const YamlNode& node, const std::string& path) {
   if (node.kind != YamlNode::Kind::Map) fail_expected(node, path, "a map {type: ...}");
   const YamlEntry* type_entry = node.find("type");
@@ -161,19 +182,8 @@ Shape read_shape(const YamlNode& node, const std::string& path) {
     const MapView map(node, path, {"type", "file", "scale"});
     shape.type = Shape::Type::Mesh;
     const YamlNode& file = map.require("file");
-    const std::string written = read_string(file, map.path_of("file"));
-    if (const auto problem = detail::path_problem(written))
-      fail(file.mark, map.path_of("file"), "expected a file name, got " + echoed(written) + ": " + *problem);
-    shape.mesh_file = resolve_path(file, written);
+    shape.mesh_file = read_file_name(file, map.path_of("file"), limits::kMaxMeshFileBytes, "mesh file");
     shape.mesh_mark = file.mark;
-    const detail::FileCheck check = detail::check_regular_file(shape.mesh_file, limits::kMaxMeshFileBytes, "a mesh file");
-    if (check.problem == "no such file")
-      fail(file.mark, map.path_of("file"),
-           "no mesh file " + echoed(written, kEchoPathChars) + " (looked for " + printable(shape.mesh_file, kEchoPathChars) + ")");
-    if (!check.problem.empty())
-      fail(file.mark, map.path_of("file"),
-           "cannot read mesh file " + echoed(written, kEchoPathChars) + " (looked for " +
-               printable(shape.mesh_file, kEchoPathChars) + "): " + check.problem);
     if (const YamlNode* scale = map.find("scale"))
       shape.scale = read_positive_in(*scale, map.path_of("scale"), 0.0, limits::kMaxMeshScale, "");
   } else {
@@ -239,17 +249,8 @@ Robot read_robot(const YamlNode& node, const std::string& path) {
   robot.name = read_name(name, map.path_of("name"));
   if (robot.name == "world") fail(name.mark, map.path_of("name"), "'world' is reserved for the world frame");
   const YamlNode& urdf = map.require("urdf");
-  const std::string written = read_string(urdf, map.path_of("urdf"));
-  if (const auto problem = detail::path_problem(written))
-    fail(urdf.mark, map.path_of("urdf"), "expected a file name, got " + echoed(written) + ": " + *problem);
-  robot.urdf_file = resolve_path(urdf, written);
+  robot.urdf_file = read_file_name(urdf, map.path_of("urdf"), limits::kMaxUrdfFileBytes, "robot description (URDF)");
   robot.urdf_mark = urdf.mark;
-  const detail::FileCheck check =
-      detail::check_regular_file(robot.urdf_file, limits::kMaxUrdfFileBytes, "a robot description (URDF)");
-  if (!check.problem.empty())
-    fail(urdf.mark, map.path_of("urdf"),
-         "cannot use the robot description " + echoed(written, kEchoPathChars) + " (looked for " +
-             printable(robot.urdf_file, kEchoPathChars) + "): " + check.problem);
   if (const YamlNode* base = map.find("base")) robot.wMb = read_pose(*base, map.path_of("base"));
   if (const YamlNode* actuation = map.find("actuation")) {
     const std::string text = read_string(*actuation, map.path_of("actuation"));
