@@ -14,11 +14,13 @@
 #include <Eigen/SVD>
 
 #include "servosim/host/model.hpp"
+#include "servosim/host/plant.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/math/theta_u.hpp"
 #include "servosim/output/log_columns.hpp"
 #include "servosim/robot/urdf.hpp"
 #include "servosim/scene/scene_loader.hpp"
+#include "servosim/world/world.hpp"
 
 namespace servosim {
 namespace {
@@ -147,6 +149,30 @@ TEST_F(ArmIbvs, CameraPathIsTheFreeFlyingCamerasOfTheSameTask) {
   std::cout << "dt = 10 ms: " << f.translation * 1e3 << " mm, " << f.rotation_deg << " deg\n";
   EXPECT_NEAR(f.translation / d.translation, 0.25, 0.08);
   EXPECT_NEAR(f.rotation_deg / d.rotation_deg, 0.25, 0.08);
+}
+
+// A command that would carry a joint past its limit stops it there, and the
+// plant says how many it stopped.
+TEST(KinematicArmPlant, AJointStopsAtItsLimit) {
+  const scene::Scene scene = scene::load_scene(kScenes + "arm_ibvs_square.yaml");
+  world::World world(scene);
+  host::KinematicArm arm(world, 0, world.frame_index("camera"));
+  const double upper = world.robot(0).model->upper_limits()(0);
+  Eigen::VectorXd q_dot = Eigen::VectorXd::Zero(arm.dof());
+  q_dot(0) = 200.0;  // 8 rad in one period
+  ASSERT_TRUE(arm.apply(q_dot, 0.04));
+  EXPECT_EQ(arm.joints_at_limit(), 1);
+  EXPECT_EQ(arm.joint_positions()(0), upper);
+  q_dot(0) = -1.0;
+  ASSERT_TRUE(arm.apply(q_dot, 0.04));
+  EXPECT_EQ(arm.joints_at_limit(), 0);
+  EXPECT_NEAR(arm.joint_positions()(0), upper - 0.04, 1e-15);
+  // The camera rides on the link the kinematics say.
+  const auto& r = world.robot(0);
+  const int link = r.model->link_index("tool0");
+  EXPECT_TRUE(arm.control_pose().isApprox(r.wMb * r.model->link_pose(arm.joint_positions(), link) *
+                                              scene.cameras[0].bMc,
+                                          1e-14));
 }
 
 TEST(ArmScene, APoseTheArmCannotReachIsRefusedAtItsLine) {

@@ -4,7 +4,6 @@
 #include <stdexcept>
 
 #include "servosim/math/linalg.hpp"
-
 #include "servosim/math/se3.hpp"
 #include "servosim/world/world.hpp"
 
@@ -71,15 +70,20 @@ bool KinematicArm::apply(const Eigen::VectorXd& q_dot, double dt) {
   if (q_dot.size() != dof()) throw std::logic_error("KinematicArm::apply: a command has one value per joint");
   const Eigen::VectorXd q = world_.robot_q(robot_) + dt * q_dot;
   if (!q.allFinite()) return false;
-  world_.set_robot_q(robot_, q);
+  // A joint never crosses its limit: it stops there (and the log says so).
+  const auto& model = *world_.robot(robot_).model;
+  const Eigen::VectorXd clamped = q.cwiseMax(model.lower_limits()).cwiseMin(model.upper_limits());
+  joints_at_limit_ = static_cast<int>((clamped.array() != q.array()).count());
+  world_.set_robot_q(robot_, clamped);
   return true;
 }
 
 Eigen::VectorXd KinematicArm::command_for(const Vector6& v) const {
   const Eigen::Matrix<double, 6, Eigen::Dynamic> J = jacobian();
   const double sigma_min = jacobian_sigma_min();
-  // Damping only near a singular configuration: mu^2 = s0^2 - sigma_min^2
-  // bounds the gain of the smallest direction by 1 / (2 s0).
+  // Damping only near a singular configuration: with mu^2 = s0^2 - sigma_min^2
+  // the smallest direction's gain, sigma_min / (sigma_min^2 + mu^2), is
+  // sigma_min / s0^2, below 1 / s0 however close to singular J gets.
   const double mu =
       sigma_min >= kSingularSigma ? 0.0 : std::sqrt(kSingularSigma * kSingularSigma - sigma_min * sigma_min);
   return damped_pseudo_inverse(J, mu) * v;

@@ -88,7 +88,10 @@ void Simulation::Impl::make_log() {
   const std::vector<std::string> joints = plant.joint_names();
   for (const auto& j : joints) result.log.add_column("q_" + j);
   for (const auto& j : joints) result.log.add_column("qdot_" + j);
-  if (!joints.empty()) result.log.add_column("J_sigma_min");
+  if (!joints.empty()) {
+    result.log.add_column("J_sigma_min");
+    result.log.add_column("joints_at_limit", output::ColumnType::integer);
+  }
 
   // Image points, as the sensors declared their rows: per camera and units.
   for (const auto& slot : sensors.slots()) {
@@ -239,6 +242,7 @@ bool Simulation::Impl::iterate() {
     for (Eigen::Index i = 0; i < q.size(); ++i) row[c++] = q(i);
     for (Eigen::Index i = 0; i < command.size(); ++i) row[c++] = command(i);
     row[c++] = plant.jacobian_sigma_min();
+    row[c++] = plant.joints_at_limit();
   }
   log_row();
 

@@ -55,6 +55,9 @@ class Plant {
   virtual std::vector<std::string> joint_names() const { return {}; }
   virtual Eigen::VectorXd joint_positions() const { return {}; }
   virtual double jacobian_sigma_min() const { return std::numeric_limits<double>::quiet_NaN(); }
+  // How many joints the last apply() stopped at a limit their command would
+  // have crossed (0 for the free camera).
+  virtual int joints_at_limit() const { return 0; }
 };
 
 // The plant of a scene: the arm carrying cameras[0] when it is on a robot,
@@ -88,7 +91,8 @@ class FreeFlyingCamera final : public Plant {
 // A fixed-base arm carrying the control frame (eye-in-hand), in the
 // kinematic actuation: q <- q + q_dot dt exactly over one control period. J
 // is the camera frame's geometric Jacobian in the camera frame, cJc =
-// cVn nJn(q) of [6.5] (engine/robot). A twist is resolved by damped least
+// cVn nJn(q) of [6.5] (engine/robot); a joint that would cross a position
+// limit stops at it. A twist is resolved by damped least
 // squares, q_dot = J^T (J J^T + mu^2 I)^-1 v, with mu growing as the
 // smallest singular value of J falls below kSingularSigma (exact J+ v above).
 class KinematicArm final : public Plant {
@@ -111,6 +115,7 @@ class KinematicArm final : public Plant {
   std::vector<std::string> joint_names() const override;
   Eigen::VectorXd joint_positions() const override;
   double jacobian_sigma_min() const override;
+  int joints_at_limit() const override { return joints_at_limit_; }
 
  private:
   world::World& world_;
@@ -118,6 +123,7 @@ class KinematicArm final : public Plant {
   int frame_;
   int link_ = -1;
   Pose lMc_ = Pose::Identity();
+  int joints_at_limit_ = 0;
 };
 
 }  // namespace servosim::host
