@@ -4,14 +4,16 @@
 # camera's initial and desired poses relative to it are the standard task's,
 # and the arm's initial q is solved for the initial one (inverse
 # kinematics). C = (1/2 L + 1/2 L*)+ [6.86]; the camera twist it gives is
-# resolved into joint velocities by q_dot = J+ v; kinematic actuation
-# (q <- q + q_dot dt), the chapter's ideal robot.
+# resolved into joint velocities by q_dot = J+ v, which the arm's joint
+# velocity motors track under gravity at the physics step (dynamic
+# actuation; `actuation: kinematic` gives q <- q + q_dot dt, the chapter's
+# ideal robot, whose camera path is the free-flying camera's).
 seed: 1
 name: arm_ibvs_square
 robots:
   - name: arm
     urdf: ../assets/robots/servosim_arm6.urdf
-    actuation: kinematic
+    actuation: dynamic
 world:
   bodies:
     - name: target

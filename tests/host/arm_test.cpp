@@ -1,10 +1,12 @@
-// The camera in the hand of the 6-R arm (scenes/arm_ibvs_square.yaml),
-// kinematic actuation: the run converges; the joints follow q <- q + q_dot dt
+// The camera in the hand of the 6-R arm (scenes/arm_ibvs_square.yaml). In
+// the kinematic actuation: the run converges; the joints follow q <- q + q_dot dt
 // exactly, inside their limits; q_dot moves the camera with the twist the
 // controller asked for (J q_dot = v); the camera's path relative to the
 // square is the free-flying camera's of square_ibvs_mean.yaml, to the
 // difference between a constant joint rate and a constant camera twist over
-// a period. And a pose the arm cannot reach is refused at its line.
+// a period. In the dynamic actuation (the scene as shipped) it converges
+// too, the motors lagging the commands a little. And a pose the arm cannot
+// reach is refused at its line.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,18 +50,27 @@ ArmRun run_scene(const scene::Scene& scene) {
 
 class ArmIbvs : public ::testing::Test {
  protected:
+  static scene::Scene with(scene::Robot::Actuation actuation) {
+    scene::Scene s = scene::load_scene(kScenes + "arm_ibvs_square.yaml");
+    s.robots[0].actuation = actuation;
+    return s;
+  }
   static void SetUpTestSuite() {
-    arm_ = new ArmRun(run_scene(scene::load_scene(kScenes + "arm_ibvs_square.yaml")));
+    arm_ = new ArmRun(run_scene(with(scene::Robot::Actuation::Kinematic)));
+    dynamic_ = new ArmRun(run_scene(with(scene::Robot::Actuation::Dynamic)));
     free_ = new ArmRun(run_scene(scene::load_scene(kScenes + "square_ibvs_mean.yaml")));
   }
   static void TearDownTestSuite() {
     delete arm_;
+    delete dynamic_;
     delete free_;
   }
-  static ArmRun* arm_;
+  static ArmRun* arm_;      // kinematic actuation
+  static ArmRun* dynamic_;  // the scene as shipped: Bullet's motors under gravity
   static ArmRun* free_;
 };
 ArmRun* ArmIbvs::arm_ = nullptr;
+ArmRun* ArmIbvs::dynamic_ = nullptr;
 ArmRun* ArmIbvs::free_ = nullptr;
 
 TEST_F(ArmIbvs, Converges) {
@@ -141,6 +152,7 @@ TEST_F(ArmIbvs, CameraPathIsTheFreeFlyingCamerasOfTheSameTask) {
   // First order in dt: a quarter of the period, a quarter of the difference.
   const auto finer = [](const std::string& file) {
     scene::Scene s = scene::load_scene(kScenes + file);
+    for (auto& r : s.robots) r.actuation = scene::Robot::Actuation::Kinematic;
     s.timing.control_period = 0.01;
     s.stop.max_iterations = 4 * s.stop.max_iterations;
     return run_scene(s);
@@ -151,12 +163,48 @@ TEST_F(ArmIbvs, CameraPathIsTheFreeFlyingCamerasOfTheSameTask) {
   EXPECT_NEAR(f.rotation_deg / d.rotation_deg, 0.25, 0.08);
 }
 
+// The shipped scene, dynamic actuation: the motors track the commands with a
+// lag (the achieved mean joint velocity differs from the command, a little),
+// and the task converges as the kinematic arm's does, on a nearby path
+// (measured 2026-12-16; printed).
+TEST_F(ArmIbvs, DynamicArmConvergesAndItsMotorsLagALittle) {
+  ASSERT_EQ(scene::load_scene(kScenes + "arm_ibvs_square.yaml").robots[0].actuation, scene::Robot::Actuation::Dynamic);
+  const output::Summary& s = dynamic_->result.summary;
+  ASSERT_TRUE(s.converged) << s.reason << ": " << s.message;
+  EXPECT_LT(s.final_translation_error_m, 1e-5);
+  const output::RunLog& log = dynamic_->result.log;
+  const output::RunLog& ideal = arm_->result.log;
+  const robot::RobotModel robot = robot::load_urdf(dynamic_->scene.robots[0].urdf_file);
+  double lag = 0.0, largest = 0.0, ideal_lag = 0.0;
+  for (int i = 0; i < robot.dof(); ++i) {
+    const std::string j = robot.actuated_joint(i).name;
+    const auto command = log.column("qdot_" + j), achieved = log.column("qdot_achieved_" + j);
+    const auto ideal_command = ideal.column("qdot_" + j), ideal_achieved = ideal.column("qdot_achieved_" + j);
+    EXPECT_TRUE(std::isnan(achieved.front()));
+    for (std::size_t k = 1; k < command.size(); ++k) {
+      lag = std::max(lag, std::abs(achieved[k] - command[k - 1]));
+      largest = std::max(largest, std::abs(command[k - 1]));
+    }
+    for (std::size_t k = 1; k < ideal_command.size(); ++k)
+      ideal_lag = std::max(ideal_lag, std::abs(ideal_achieved[k] - ideal_command[k - 1]));
+  }
+  const PathDifference d = path_difference(*dynamic_, *arm_);
+  std::cout << "dynamic arm: " << dynamic_->cMo.size() - 1 << " iterations (kinematic " << arm_->cMo.size() - 1
+            << "); largest |achieved - commanded q_dot| " << lag << " rad/s of commands up to " << largest
+            << "; camera path " << d.translation * 1e3 << " mm, " << d.rotation_deg << " deg from the kinematic arm's\n";
+  EXPECT_LT(ideal_lag, 1e-12);   // kinematic: exactly the command
+  EXPECT_GT(lag, 1e-6);          // dynamic: not exactly
+  EXPECT_LT(lag, 0.05 * largest);
+  EXPECT_LT(d.translation, 5e-3);
+}
+
 // A command that would carry a joint past its limit stops it there, and the
 // plant says how many it stopped.
-TEST(KinematicArmPlant, AJointStopsAtItsLimit) {
-  const scene::Scene scene = scene::load_scene(kScenes + "arm_ibvs_square.yaml");
+TEST(ArmPlant, AKinematicJointStopsAtItsLimit) {
+  scene::Scene scene = scene::load_scene(kScenes + "arm_ibvs_square.yaml");
+  scene.robots[0].actuation = scene::Robot::Actuation::Kinematic;
   world::World world(scene);
-  host::KinematicArm arm(world, 0, world.frame_index("camera"));
+  host::ArmPlant arm(world, 0, world.frame_index("camera"));
   const double upper = world.robot(0).model->upper_limits()(0);
   Eigen::VectorXd q_dot = Eigen::VectorXd::Zero(arm.dof());
   q_dot(0) = 200.0;  // 8 rad in one period

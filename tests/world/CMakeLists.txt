@@ -6,3 +6,5 @@ target_compile_definitions(world_test PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOU
 # The arm as a Bullet multibody, against the robot model's kinematics.
 servosim_add_test(world_arm_test arm_multibody_test.cpp LIBS servosim_world servosim_robot servosim_math)
 target_compile_definitions(world_arm_test PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+servosim_add_test(world_arm_motors_test arm_motors_test.cpp LIBS servosim_world servosim_robot servosim_math)
+target_compile_definitions(world_arm_motors_test PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -50,24 +50,35 @@ std::unique_ptr<Plant> make_plant(world::World& world, int control_frame) {
   // The control frame carried by a robot's link: that robot is the plant.
   const int carrier = world.frame_spec(control_frame).carrier;
   if (carrier >= 0 && world.frame_spec(carrier).robot >= 0)
-    return std::make_unique<KinematicArm>(world, world.frame_spec(carrier).robot, control_frame);
+    return std::make_unique<ArmPlant>(world, world.frame_spec(carrier).robot, control_frame);
   return std::make_unique<FreeFlyingCamera>(world, control_frame);
 }
 
-KinematicArm::KinematicArm(world::World& world, int robot, int frame) : world_(world), robot_(robot), frame_(frame) {
+ArmPlant::ArmPlant(world::World& world, int robot, int frame) : world_(world), robot_(robot), frame_(frame) {
   const world::WorldModel::FrameSpec& spec = world.frame_spec(frame);
   link_ = world.frame_spec(spec.carrier).link;
   lMc_ = spec.bMf;
 }
 
-int KinematicArm::dof() const { return world_.robot(robot_).model->dof(); }
+int ArmPlant::dof() const { return world_.robot(robot_).model->dof(); }
 
-Eigen::Matrix<double, 6, Eigen::Dynamic> KinematicArm::jacobian() const {
+Eigen::Matrix<double, 6, Eigen::Dynamic> ArmPlant::jacobian() const {
   return world_.robot(robot_).model->jacobian(world_.robot_q(robot_), link_, lMc_, robot::Expressed::Frame);
 }
 
-bool KinematicArm::apply(const Eigen::VectorXd& q_dot, double dt) {
-  if (q_dot.size() != dof()) throw std::logic_error("KinematicArm::apply: a command has one value per joint");
+bool ArmPlant::apply(const Eigen::VectorXd& q_dot, double dt) {
+  if (q_dot.size() != dof()) throw std::logic_error("ArmPlant::apply: a command has one value per joint");
+  if (world_.robot_is_dynamic(robot_)) {  // the world's step moves the joints
+    if (!q_dot.allFinite()) return false;
+    const auto& model = *world_.robot(robot_).model;
+    const Eigen::VectorXd& q = world_.robot_q(robot_);
+    joints_at_limit_ = 0;
+    for (int i = 0; i < dof(); ++i)
+      joints_at_limit_ += (q(i) <= model.lower_limits()(i) + 1e-9 && q_dot(i) < 0.0) ||
+                          (q(i) >= model.upper_limits()(i) - 1e-9 && q_dot(i) > 0.0);
+    world_.set_robot_velocity_targets(robot_, q_dot);
+    return true;
+  }
   const Eigen::VectorXd q = world_.robot_q(robot_) + dt * q_dot;
   if (!q.allFinite()) return false;
   // A joint never crosses its limit: it stops there (and the log says so).
@@ -78,7 +89,7 @@ bool KinematicArm::apply(const Eigen::VectorXd& q_dot, double dt) {
   return true;
 }
 
-Eigen::VectorXd KinematicArm::command_for(const Vector6& v) const {
+Eigen::VectorXd ArmPlant::command_for(const Vector6& v) const {
   const Eigen::Matrix<double, 6, Eigen::Dynamic> J = jacobian();
   const double sigma_min = jacobian_sigma_min();
   // Damping only near a singular configuration: with mu^2 = s0^2 - sigma_min^2
@@ -89,14 +100,14 @@ Eigen::VectorXd KinematicArm::command_for(const Vector6& v) const {
   return damped_pseudo_inverse(J, mu) * v;
 }
 
-double KinematicArm::jacobian_sigma_min() const {
+double ArmPlant::jacobian_sigma_min() const {
   const Eigen::VectorXd sigma = singular_values(jacobian());
   return sigma.size() == 6 ? sigma(5) : 0.0;
 }
 
-const Pose& KinematicArm::control_pose() const { return world_.wMf(frame_); }
+const Pose& ArmPlant::control_pose() const { return world_.wMf(frame_); }
 
-void KinematicArm::place(const Pose& wMc) {
+void ArmPlant::place(const Pose& wMc) {
   const auto& r = world_.robot(robot_);
   const auto q = r.model->inverse_kinematics(r.wMb.inverse(Eigen::Isometry) * wMc, link_, lMc_, world_.robot_q(robot_),
                                              1e-13);
@@ -104,15 +115,15 @@ void KinematicArm::place(const Pose& wMc) {
   world_.set_robot_q(robot_, *q);
 }
 
-void KinematicArm::restore(const Eigen::VectorXd& q) { world_.set_robot_q(robot_, q); }
+void ArmPlant::restore(const Eigen::VectorXd& q) { world_.set_robot_q(robot_, q); }
 
-std::vector<std::string> KinematicArm::joint_names() const {
+std::vector<std::string> ArmPlant::joint_names() const {
   std::vector<std::string> out;
   const auto& model = *world_.robot(robot_).model;
   for (int i = 0; i < model.dof(); ++i) out.push_back(model.actuated_joint(i).name);
   return out;
 }
 
-Eigen::VectorXd KinematicArm::joint_positions() const { return world_.robot_q(robot_); }
+Eigen::VectorXd ArmPlant::joint_positions() const { return world_.robot_q(robot_); }
 
 }  // namespace servosim::host

@@ -88,6 +88,7 @@ void Simulation::Impl::make_log() {
   const std::vector<std::string> joints = plant.joint_names();
   for (const auto& j : joints) result.log.add_column("q_" + j);
   for (const auto& j : joints) result.log.add_column("qdot_" + j);
+  for (const auto& j : joints) result.log.add_column("qdot_achieved_" + j);
   if (!joints.empty()) {
     result.log.add_column("J_sigma_min");
     result.log.add_column("joints_at_limit", output::ColumnType::integer);
@@ -241,6 +242,11 @@ bool Simulation::Impl::iterate() {
     const Eigen::VectorXd q = plant.joint_positions();
     for (Eigen::Index i = 0; i < q.size(); ++i) row[c++] = q(i);
     for (Eigen::Index i = 0; i < command.size(); ++i) row[c++] = command(i);
+    // The mean joint velocity the last period achieved (the dynamic arm's
+    // motors lag the command, the kinematic arm's equals it): (q - q_prev) / dt.
+    for (Eigen::Index i = 0; i < q.size(); ++i)
+      row[c++] = q_previous.size() == q.size() ? (q(i) - q_previous(i)) / dt : kNaN;
+    q_previous = q;
     row[c++] = plant.jacobian_sigma_min();
     row[c++] = plant.joints_at_limit();
   }

@@ -35,6 +35,7 @@ struct Simulation::Impl {
   RowMajorD D;
   Vector6 v = Vector6::Zero();
   Vector6 v_applied = Vector6::Zero();
+  Eigen::VectorXd q_previous;  // an arm's joints at the previous iteration (empty at the first)
   int64_t iteration = 0;
   std::vector<double> row;  // the iteration's log row
   bool row_kept = true;     // the last row is in result.log (a row-limited log keeps some only)

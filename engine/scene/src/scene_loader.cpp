@@ -254,15 +254,13 @@ Robot read_robot(const YamlNode& node, const std::string& path) {
   if (const YamlNode* base = map.find("base")) robot.wMb = read_pose(*base, map.path_of("base"));
   if (const YamlNode* actuation = map.find("actuation")) {
     const std::string text = read_string(*actuation, map.path_of("actuation"));
-    if (text == "kinematic") {
+    if (text == "kinematic")
       robot.actuation = Robot::Actuation::Kinematic;
-    } else if (text == "dynamic") {
+    else if (text == "dynamic")
+      robot.actuation = Robot::Actuation::Dynamic;
+    else
       fail_expected(*actuation, map.path_of("actuation"),
-                    "'kinematic' (q <- q + q_dot dt; the dynamic actuation, Bullet's joint motors under gravity, is "
-                    "not built yet)");
-    } else {
-      fail_expected(*actuation, map.path_of("actuation"), "'kinematic'");
-    }
+                    "'dynamic' (Bullet's joint velocity motors under gravity) or 'kinematic' (q <- q + q_dot dt)");
   }
   const YamlEntry* rad = map.entry("q_initial");
   const YamlEntry* deg = map.entry("q_initial_deg");

@@ -126,6 +126,12 @@ robot::VectorX ArmMultiBody::positions() const {
   return q;
 }
 
+robot::VectorX ArmMultiBody::velocities() const {
+  robot::VectorX q_dot(robot_.dof());
+  for (int i = 0; i < robot_.dof(); ++i) q_dot(i) = body_->getJointVel(q_link_[static_cast<std::size_t>(i)]);
+  return q_dot;
+}
+
 void ArmMultiBody::update_cache() {
   btAlignedObjectArray<btQuaternion> world_to_local;
   btAlignedObjectArray<btVector3> local_origin;

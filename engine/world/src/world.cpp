@@ -1,5 +1,11 @@
 #include "servosim/world/world.hpp"
 
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -9,6 +15,7 @@
 #include <stdexcept>
 
 #include "bullet_convert.hpp"
+#include "servosim/world/arm_multibody.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/math/theta_u.hpp"
 
@@ -84,18 +91,76 @@ struct World::Frame {
   btCollisionObject* object = nullptr;  // owned by Bullet below, may be null
 };
 
+// A robot in the dynamic actuation: its multibody in the Bullet world, one
+// velocity motor per joint (its impulse bounded by the URDF effort limit
+// times the physics step) and the joints' position limits as constraints.
+constexpr int kSolverIterations = 50;
+
+struct DynamicArm {
+  std::unique_ptr<ArmMultiBody> body;
+  // Bullet gathers a multibody's constraints (the motors) by the simulation
+  // islands of its link colliders: each moving link gets one, a small sphere
+  // that neither rays nor contacts see (collision filter 0).
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;  // q order
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+};
+
 struct World::Bullet {
   btDefaultCollisionConfiguration configuration;
   btCollisionDispatcher dispatcher{&configuration};
   btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btTriangleMesh>> meshes;
   std::vector<std::unique_ptr<btRigidBody>> bodies;
+  std::vector<DynamicArm> arms;  // per robot; empty body for a kinematic one
 
   ~Bullet() {
+    for (auto& arm : arms) {
+      for (auto& m : arm.motors) world.removeMultiBodyConstraint(m.get());
+      for (auto& l : arm.limits) world.removeMultiBodyConstraint(l.get());
+      for (auto& c : arm.colliders) world.removeCollisionObject(c.get());
+      if (arm.body) world.removeMultiBody(&arm.body->body());
+    }
     for (auto& body : bodies) world.removeRigidBody(body.get());
+  }
+
+  void add_arm(const WorldModel::RobotSpec& r, double physics_step) {
+    DynamicArm arm;
+    if (r.actuation == scene::Robot::Actuation::Dynamic) {
+      arm.body = std::make_unique<ArmMultiBody>(*r.model, r.wMb);
+      btMultiBody& mb = arm.body->body();
+      mb.setLinearDamping(0.0);  // the URDF's masses and motors alone
+      mb.setAngularDamping(0.0);
+      mb.setHasSelfCollision(false);
+      world.addMultiBody(&mb);
+      static btSphereShape marker(0.01);  // stateless, shared
+      for (int link = 0; link < mb.getNumLinks(); ++link) {
+        auto collider = std::make_unique<btMultiBodyLinkCollider>(&mb, link);
+        collider->setCollisionShape(&marker);
+        collider->setWorldTransform(mb.getLink(link).m_cachedWorldTransform);
+        collider->setActivationState(DISABLE_DEACTIVATION);  // a slow arm still moves
+        world.addCollisionObject(collider.get(), 0, 0);
+        mb.getLink(link).m_collider = collider.get();
+        arm.colliders.push_back(std::move(collider));
+      }
+      for (int i = 0; i < r.model->dof(); ++i) {
+        const robot::Joint& joint = r.model->actuated_joint(i);
+        const int link = arm.body->bullet_link_of(i);
+        arm.motors.push_back(
+            std::make_unique<btMultiBodyJointMotor>(&mb, link, 0.0, joint.limits.effort * physics_step));
+        world.addMultiBodyConstraint(arm.motors.back().get());
+        if (joint.limits.has_position_limits) {
+          arm.limits.push_back(
+              std::make_unique<btMultiBodyJointLimitConstraint>(&mb, link, joint.limits.lower, joint.limits.upper));
+          world.addMultiBodyConstraint(arm.limits.back().get());
+        }
+      }
+      arm.body->set_positions(r.q_initial);
+    }
+    arms.push_back(std::move(arm));
   }
 
   btCollisionShape* make_shape(const WorldModel::FrameSpec& f) {
@@ -161,6 +226,10 @@ World::World(const WorldModel& model) : model_(model), bullet_(std::make_unique<
 void World::build() {
   using Kind = WorldModel::FrameSpec::Kind;
   bullet_->world.setGravity(btVector3(0, 0, -9.81));
+  // An arm's joint motors are coupled through its mass matrix: with Bullet's
+  // default 10 solver iterations a slow motor near the goal stalls (tested:
+  // tests/world/arm_motors_test.cpp); 50 track to 1e-6.
+  bullet_->world.getSolverInfo().m_numIterations = kSolverIterations;
   static btEmptyShape empty_shape;  // stateless, shared by frame-only bodies
   for (const auto& spec : model_.frames()) {
     Frame f;
@@ -176,7 +245,10 @@ void World::build() {
     }
     frames_.push_back(f);
   }
-  for (const auto& r : model_.robots()) q_.push_back(r.q_initial);
+  for (const auto& r : model_.robots()) {
+    q_.push_back(r.q_initial);
+    bullet_->add_arm(r, model_.physics_step());
+  }
   update_dependents();
   bullet_->world.updateAabbs();
 }
@@ -192,6 +264,28 @@ void World::set_robot_q(int index, const robot::VectorX& q) {
   if (q.size() != r.model->dof())
     throw std::logic_error("set_robot_q: " + std::to_string(q.size()) + " joint positions for robot '" + r.name +
                            "' of " + std::to_string(r.model->dof()));
+  if (auto& arm = bullet_->arms[static_cast<std::size_t>(index)]; arm.body) arm.body->set_positions(q);
+  move_links(index, q);
+}
+
+bool World::robot_is_dynamic(int index) const {
+  return bullet_->arms.at(static_cast<std::size_t>(index)).body != nullptr;
+}
+
+void World::set_robot_velocity_targets(int index, const robot::VectorX& q_dot) {
+  DynamicArm& arm = bullet_->arms.at(static_cast<std::size_t>(index));
+  if (!arm.body) throw std::logic_error("set_robot_velocity_targets: robot '" + robot(index).name + "' is kinematic");
+  for (std::size_t i = 0; i < arm.motors.size(); ++i) arm.motors[i]->setVelocityTarget(q_dot(static_cast<Eigen::Index>(i)));
+}
+
+robot::VectorX World::robot_q_dot(int index) const {
+  const DynamicArm& arm = bullet_->arms.at(static_cast<std::size_t>(index));
+  if (!arm.body) return robot::VectorX::Zero(robot(index).model->dof());
+  return arm.body->velocities();
+}
+
+void World::move_links(int index, const robot::VectorX& q) {
+  const WorldModel::RobotSpec& r = robot(index);
   q_[static_cast<std::size_t>(index)] = q;
   const std::vector<Pose> bMl = r.model->link_poses(q);
   for (std::size_t l = 0; l < bMl.size(); ++l) {
@@ -269,9 +363,21 @@ void World::step(double dt) {
     sync_to_bullet(i);
     moved = true;
   }
-  // Every body is kinematic for now (scripted or static), so Bullet only needs
-  // its bounding volumes refreshed for ray casts; dynamic bodies (the
-  // manipulator) will step here with stepSimulation at the physics step.
+  // Arms in the dynamic actuation: Bullet steps at the physics step, the
+  // motors driving the joints toward their velocity targets under gravity;
+  // their link frames then follow the joints Bullet reached. Every other body
+  // is kinematic (scripted or static): Bullet only needs its bounding volumes
+  // refreshed for ray casts.
+  bool dynamic = false;
+  for (const auto& arm : bullet_->arms) dynamic = dynamic || arm.body != nullptr;
+  if (dynamic) {
+    const double h = model_.physics_step();
+    const long substeps = std::max(1L, std::lround(dt / h));
+    for (long k = 0; k < substeps; ++k) bullet_->world.stepSimulation(h, 0, h);
+    for (int r = 0; r < robot_count(); ++r)
+      if (bullet_->arms[static_cast<std::size_t>(r)].body) move_links(r, bullet_->arms[static_cast<std::size_t>(r)].body->positions());
+    moved = false;  // move_links updated the dependents
+  }
   if (moved) {
     update_dependents();
     bullet_->world.updateAabbs();

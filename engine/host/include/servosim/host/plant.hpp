@@ -1,7 +1,7 @@
 // What the controller moves (docs/design.md, "The plant"): it owns its state
 // and its integration over a control period, and gives the Jacobian of the
 // control frame. The free-flying camera is the plant of the chapter's
-// simulations; KinematicArm is the URDF arm that carries the camera.
+// simulations; ArmPlant is the URDF arm that carries the camera.
 #pragma once
 
 #include <Eigen/Core>
@@ -88,18 +88,22 @@ class FreeFlyingCamera final : public Plant {
   Pose wMc_;  // the state
 };
 
-// A fixed-base arm carrying the control frame (eye-in-hand), in the
-// kinematic actuation: q <- q + q_dot dt exactly over one control period. J
-// is the camera frame's geometric Jacobian in the camera frame, cJc =
-// cVn nJn(q) of [6.5] (engine/robot); a joint that would cross a position
-// limit stops at it. A twist is resolved by damped least
-// squares, q_dot = J^T (J J^T + mu^2 I)^-1 v, with mu growing as the
-// smallest singular value of J falls below kSingularSigma (exact J+ v above).
-class KinematicArm final : public Plant {
+// A fixed-base arm carrying the control frame (eye-in-hand). J is the
+// camera frame's geometric Jacobian in the camera frame, cJc = cVn nJn(q) of
+// [6.5] (engine/robot). A twist is resolved by damped least squares,
+// q_dot = J^T (J J^T + mu^2 I)^-1 v, with mu growing as the smallest singular
+// value of J falls below kSingularSigma (exact J+ v above). The command is
+// applied over one control period as the robot's actuation says:
+//   kinematic  q <- q + q_dot dt exactly; a joint that would cross a position
+//              limit stops at it;
+//   dynamic    the world's joint motors track q_dot under gravity at the
+//              physics step, bounded by the URDF effort limits, the limits
+//              kept by Bullet's joint-limit constraints (World::step).
+class ArmPlant final : public Plant {
  public:
   static constexpr double kSingularSigma = 1e-3;  // m/rad: below it, the arm is near a singular configuration
 
-  KinematicArm(world::World& world, int robot, int frame);
+  ArmPlant(world::World& world, int robot, int frame);
 
   int dof() const override;
   int control_frame() const override { return frame_; }

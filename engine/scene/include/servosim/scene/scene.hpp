@@ -69,8 +69,10 @@ struct Robot {
   std::string urdf_file;  // absolute
   SourceMark urdf_mark;   // of the `urdf` value: URDF errors are "included from" here
   Pose wMb = Pose::Identity();
-  // kinematic: q <- q + q_dot dt exactly (the chapter's ideal simulations).
-  Actuation actuation = Actuation::Kinematic;
+  // dynamic: Bullet's joint velocity motors track q_dot under gravity, within
+  // the URDF's effort limits; kinematic: q <- q + q_dot dt exactly (the
+  // chapter's ideal simulations).
+  Actuation actuation = Actuation::Dynamic;
   std::vector<double> q_initial;  // rad or m; empty: solved for cameras[0]'s initial pose, or zeros
   SourceMark q_mark;
   SourceMark mark;

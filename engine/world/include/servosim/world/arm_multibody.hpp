@@ -33,8 +33,11 @@ class ArmMultiBody {
   // Sets the joint positions (dof() values, in the robot's q order) and zero
   // joint velocities, and updates Bullet's cached link transforms.
   void set_positions(const robot::VectorX& q);
-  // The joint positions Bullet holds now.
+  // The joint positions and velocities Bullet holds now.
   robot::VectorX positions() const;
+  robot::VectorX velocities() const;
+  // The Bullet link that q(i)'s joint moves.
+  int bullet_link_of(int i) const { return q_link_[static_cast<std::size_t>(i)]; }
 
   // wMl of URDF link `link` as Bullet's cached world transform gives it
   // (after set_positions, or after a simulation step updated the cache).

@@ -56,7 +56,14 @@ class World {
   int robot_count() const { return static_cast<int>(q_.size()); }
   const WorldModel::RobotSpec& robot(int index) const;
   const robot::VectorX& robot_q(int index) const;
+  // Places the robot (a dynamic one at rest: joint velocities zero).
   void set_robot_q(int index, const robot::VectorX& q);
+  // A robot in the dynamic actuation (scene::Robot::Actuation::Dynamic) is a
+  // Bullet multibody whose joint motors track velocity targets during step();
+  // its joint velocities now.
+  bool robot_is_dynamic(int index) const;
+  void set_robot_velocity_targets(int index, const robot::VectorX& q_dot);
+  robot::VectorX robot_q_dot(int index) const;
 
   // Advances the world by dt: scripted bodies move by the exact integral of
   // their constant velocity, in world axes about the body's own origin
@@ -75,6 +82,7 @@ class World {
   void build();
   void sync_to_bullet(int frame);
   void update_dependents();
+  void move_links(int robot, const robot::VectorX& q);
 
   std::unique_ptr<const WorldModel> owned_model_;  // World(scene) only
   const WorldModel& model_;
