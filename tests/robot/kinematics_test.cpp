@@ -11,6 +11,7 @@
 #include <string>
 
 #include "finite_difference.hpp"
+#include "servosim/math/linalg.hpp"
 #include "servosim/math/theta_u.hpp"
 #include "servosim/robot/urdf.hpp"
 
@@ -155,8 +156,7 @@ TEST(Arm6, IsTheAnthropomorphicArmItsFileDescribes) {
   q(0) = M_PI / 2;
   EXPECT_LT((robot.link_pose(q, tool).translation() - Vector3(0, 1.03, 0.26)).norm(), 1e-14);
   // Straight up, the wrist's roll axes align: a singular configuration (rank 5).
-  const Eigen::JacobiSVD<Matrix6X> svd(robot.jacobian(VectorX::Zero(6), tool));
-  EXPECT_LT(svd.singularValues()(5), 1e-12);
+  EXPECT_LT(singular_values(robot.jacobian(VectorX::Zero(6), tool))(5), 1e-12);
 }
 
 TEST(Arm7, HasOneRedundantDegreeOfFreedom) {
@@ -165,10 +165,9 @@ TEST(Arm7, HasOneRedundantDegreeOfFreedom) {
   auto rng = test::seeded_rng(83);
   const VectorX q = random_configuration(robot, rng);
   const Matrix6X J = robot.jacobian(q, robot.link_index("tool0"));
-  const Eigen::FullPivLU<Eigen::MatrixXd> lu(J);
-  EXPECT_EQ(lu.rank(), 6);
+  EXPECT_EQ(rank(J), 6);
   // Its kernel (the self-motion) leaves the tool still.
-  const Eigen::MatrixXd K = lu.kernel();
+  const Eigen::MatrixXd K = kernel_basis(J);
   ASSERT_EQ(K.cols(), 1);
   EXPECT_LT((J * K).norm(), 1e-12);
 }
