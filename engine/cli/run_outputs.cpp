@@ -31,6 +31,8 @@ output::PlotSpec plot_spec(const host::Simulation& sim) {
     }
     if (!view.points.empty()) spec.image_views.push_back(std::move(view));
   }
+  // The arm's joints, with their limits.
+  for (const auto& j : result.joints) spec.arm_joints.push_back({j.name, j.lower, j.upper});
   // The camera trajectory in the desired camera frame, as the chapter draws it.
   spec.wMr = cam.wMc_desired;
   spec.frame_name = "c*";

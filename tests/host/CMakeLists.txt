@@ -36,5 +36,5 @@ if(SERVOSIM_HAVE_VISP)
 endif()
 
 # The arm carrying the camera (eye-in-hand, kinematic actuation).
-servosim_host_test(arm_test camera_points regulator)
+servosim_host_test(arm_test servosim camera_points regulator)
 target_link_libraries(host_arm_test PRIVATE servosim_robot)

@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -221,6 +224,27 @@ TEST(ArmPlant, AKinematicJointStopsAtItsLimit) {
   EXPECT_TRUE(arm.control_pose().isApprox(r.wMb * r.model->link_pose(arm.joint_positions(), link) *
                                               scene.cameras[0].bMc,
                                           1e-14));
+}
+
+// A run of the arm draws its joints (positions within the limits, commanded
+// and achieved velocities, sigma_min of J); a free-flying camera's has none.
+TEST(ArmScene, ARunDrawsTheJointsPlot) {
+  const std::filesystem::path out = std::filesystem::path(testing::TempDir()) / "servosim_arm_plots";
+  std::filesystem::remove_all(out);
+  for (const auto& [scene, joints] : {std::pair{"arm_ibvs_square.yaml", true}, std::pair{"square_ibvs_mean.yaml", false}}) {
+    const std::string cmd = std::string(SERVOSIM_CLI) + " run -q " + kScenes + scene + " --out " + (out / scene).string();
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const std::filesystem::path png = out / scene / "joints.png";
+    EXPECT_EQ(std::filesystem::exists(png), joints) << png;
+    if (joints) {
+      std::ifstream in(png, std::ios::binary);
+      char magic[8] = {};
+      in.read(magic, 8);
+      EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+      EXPECT_GT(std::filesystem::file_size(png), 20000u);  // three panels drawn, not an empty page
+    }
+  }
+  std::filesystem::remove_all(out);
 }
 
 TEST(ArmScene, APoseTheArmCannotReachIsRefusedAtItsLine) {

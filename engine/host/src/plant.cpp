@@ -124,6 +124,9 @@ std::vector<std::string> ArmPlant::joint_names() const {
   return out;
 }
 
+Eigen::VectorXd ArmPlant::lower_limits() const { return world_.robot(robot_).model->lower_limits(); }
+Eigen::VectorXd ArmPlant::upper_limits() const { return world_.robot(robot_).model->upper_limits(); }
+
 Eigen::VectorXd ArmPlant::joint_positions() const { return world_.robot_q(robot_); }
 
 }  // namespace servosim::host

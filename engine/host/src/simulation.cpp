@@ -86,6 +86,9 @@ void Simulation::Impl::make_log() {
   for (const auto& n : secondary) result.log.add_column("s2_" + n);
 
   const std::vector<std::string> joints = plant.joint_names();
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    result.joints.push_back({joints[i], plant.lower_limits()(static_cast<Eigen::Index>(i)),
+                             plant.upper_limits()(static_cast<Eigen::Index>(i))});
   for (const auto& j : joints) result.log.add_column("q_" + j);
   for (const auto& j : joints) result.log.add_column("qdot_" + j);
   for (const auto& j : joints) result.log.add_column("qdot_achieved_" + j);

@@ -757,6 +757,105 @@ void check_view(const RunLog& log, const ImageView& view, std::size_t index) {
 
 }  // namespace
 
+// (f) Three panels over the iterations: the joints' positions as fractions
+// of their ranges (0 and 1 are the limits, drawn), commanded (solid) and
+// achieved (dashed) velocities, and sigma_min(J) on a log scale.
+void plot_joints(const RunLog& log, const PlotSpec& spec, const std::string& path, Warnings& warnings) {
+  std::size_t huge = 0;
+  const std::vector<double> x = plotted(log, spec.abscissa_column, huge);
+  Range xr;
+  xr.add(x);
+  const Range xw = padded(xr, 0.0);
+  const std::size_t n = spec.arm_joints.size();
+  std::vector<std::vector<double>> position(n), command(n), achieved(n);
+  Range pr, vr;
+  pr.add(0.0);
+  pr.add(1.0);
+  for (std::size_t j = 0; j < n; ++j) {
+    const PlotSpec::Joint& joint = spec.arm_joints[j];
+    const bool limited = std::isfinite(joint.lower) && std::isfinite(joint.upper) && joint.upper > joint.lower;
+    position[j] = plotted(log, "q_" + joint.name, huge);
+    for (double& q : position[j]) q = limited ? (q - joint.lower) / (joint.upper - joint.lower) : kNaN;
+    command[j] = plotted(log, "qdot_" + joint.name, huge);
+    achieved[j] = plotted(log, "qdot_achieved_" + joint.name, huge);
+    pr.add(position[j]);
+    vr.add(command[j]);
+    vr.add(achieved[j]);
+  }
+  std::vector<double> sigma = plotted(log, "J_sigma_min", huge);
+  Range sr;
+  for (double& v : sigma) {
+    v = std::isfinite(v) && v > 0.0 ? std::log10(v) : kNaN;
+    sr.add(v);
+  }
+  warn_huge(warnings, huge);
+  if (!vr.valid()) vr = Range{-1.0, 1.0};
+  vr.add(0.0);
+  Range sw = sr.valid() ? Range{std::floor(sr.lo), std::ceil(sr.hi)} : Range{-3.0, 0.0};
+  if (sw.hi - sw.lo < 1.0) sw.hi = sw.lo + 1.0;
+
+  PlotStream stream(path, spec.width_px, static_cast<int>(spec.height_px * 1.4));
+  start_page();
+  // Narrower than the other plots: three y labels on the left, the legends on
+  // the right.
+  constexpr double kLeft = 0.15, kRight = 0.76;
+  const int buckets = plot_columns(spec, kRight - kLeft);
+  const auto panel = [&](double bottom, double top, const Range& yw, const char* ylabel, bool last) {
+    plvpor(kLeft, kRight, bottom, top);
+    plwind(xw.lo, xw.hi, yw.lo, yw.hi);
+    axes(last ? "bcnst" : "bcst", "bcnstv", last ? plain(spec.abscissa_label) : "", ylabel);
+  };
+  // Positions, with the limits.
+  const Range pw = padded(pr, 0.04);
+  panel(0.69, 0.93, pw, "q (0, 1: its limits)", false);
+  color(detail::kMuted);
+  plwidth(1.5);
+  pllsty(2);
+  for (const double limit : {0.0, 1.0}) {
+    const PLFLT lx[2] = {xw.lo, xw.hi}, ly[2] = {limit, limit};
+    plline(2, lx, ly);
+  }
+  pllsty(1);
+  std::vector<LegendEntry> entries;
+  for (std::size_t j = 0; j < n; ++j) {
+    const int c = PlotStream::series(static_cast<int>(j));
+    color(c);
+    plwidth(2.5);
+    std::vector<double> xs = x, ys = position[j];
+    thin_series(xs, ys, buckets, xw.lo, xw.hi);
+    draw_series(xs, ys);
+    entries.push_back({plain(spec.arm_joints[j].name), c});
+  }
+  legend(entries, kOutsideRight, 0.02, 0.0);
+  // Velocities: commanded solid, achieved dashed.
+  panel(0.38, 0.62, padded(vr, 0.05), "q_dot (rad/s)", false);
+  for (std::size_t j = 0; j < n; ++j) {
+    color(PlotStream::series(static_cast<int>(j)));
+    plwidth(2.0);
+    for (const auto* series : {&command[j], &achieved[j]}) {
+      pllsty(series == &command[j] ? 1 : 2);
+      std::vector<double> xs = x, ys = *series;
+      thin_series(xs, ys, buckets, xw.lo, xw.hi);
+      draw_series(xs, ys);
+    }
+  }
+  pllsty(1);
+  legend({{"commanded", detail::kForeground, true, 1}, {"achieved", detail::kForeground, true, 2}}, kOutsideRight, 0.02,
+         0.0);
+  // sigma_min of J, log scale.
+  panel(0.07, 0.31, sw, "log#d10#u #gs#dmin#u(J)", true);
+  if (sr.valid()) {
+    color(PlotStream::series(0));
+    plwidth(2.5);
+    std::vector<double> xs = x;
+    thin_series(xs, sigma, buckets, xw.lo, xw.hi);
+    draw_series(xs, sigma);
+  }
+  plvpor(kLeft, kRight, 0.69, 0.93);
+  title(titled(spec, "arm joints"));
+  stream.commit();
+}
+
 PlotResult write_plots(const RunLog& log, const PlotSpec& spec, const std::string& dir) {
   const std::unique_lock<std::mutex> turn = detail::serialize_for_sanitizer();
   if (log.empty()) throw std::invalid_argument("write_plots: the log has no rows");
@@ -776,6 +875,14 @@ PlotResult write_plots(const RunLog& log, const PlotSpec& spec, const std::strin
   if (spec.camera_trajectory)
     for (const std::string& c : spec.camera_position_columns)
       require_column(log, c, "camera_trajectory", "camera_position_columns");
+  const bool want_joints = spec.joints && !spec.arm_joints.empty();
+  if (want_joints) {
+    if (timed == false) require_column(log, spec.abscissa_column, "joints", "abscissa_column");
+    for (const PlotSpec::Joint& j : spec.arm_joints)
+      for (const std::string& c : {"q_" + j.name, "qdot_" + j.name, "qdot_achieved_" + j.name})
+        require_column(log, c, "joints", "arm_joints");
+    require_column(log, "J_sigma_min", "joints", "arm_joints");
+  }
   std::vector<std::string> features;
   if (spec.features) {
     features = feature_columns(log, spec);
@@ -812,6 +919,9 @@ PlotResult write_plots(const RunLog& log, const PlotSpec& spec, const std::strin
   if (spec.features)
     jobs.push_back({target(plot_files::features), "features plot",
                     [&](const std::string& path, Warnings& w) { plot_features(log, spec, features, path, w); }});
+  if (want_joints)
+    jobs.push_back({target(plot_files::joints), "joints plot",
+                    [&](const std::string& path, Warnings& w) { plot_joints(log, spec, path, w); }});
 
   PlotResult result;
   std::error_code ec;

@@ -53,6 +53,8 @@ class Plant {
   // camera), their positions, and the smallest singular value of J (NaN for
   // the free camera, whose J = I).
   virtual std::vector<std::string> joint_names() const { return {}; }
+  virtual Eigen::VectorXd lower_limits() const { return {}; }
+  virtual Eigen::VectorXd upper_limits() const { return {}; }
   virtual Eigen::VectorXd joint_positions() const { return {}; }
   virtual double jacobian_sigma_min() const { return std::numeric_limits<double>::quiet_NaN(); }
   // How many joints the last apply() stopped at a limit their command would
@@ -117,6 +119,8 @@ class ArmPlant final : public Plant {
   Eigen::VectorXd save() const override { return joint_positions(); }
   void restore(const Eigen::VectorXd& q) override;
   std::vector<std::string> joint_names() const override;
+  Eigen::VectorXd lower_limits() const override;
+  Eigen::VectorXd upper_limits() const override;
   Eigen::VectorXd joint_positions() const override;
   double jacobian_sigma_min() const override;
   int joints_at_limit() const override { return joints_at_limit_; }

@@ -30,6 +30,13 @@ struct RunResult {
   std::size_t dropped_messages = 0;
   // Per camera and units, in the order the sensors first name them.
   std::vector<CameraImagePoints> image_points;
+  // The joints of the arm that carries the camera (none for the free-flying
+  // camera), with their position limits: the log's q_<name> columns.
+  struct Joint {
+    std::string name;
+    double lower = 0.0, upper = 0.0;
+  };
+  std::vector<Joint> joints;
 };
 
 }  // namespace servosim::host

@@ -24,6 +24,7 @@ inline constexpr const char* velocity = "velocity.png";
 inline constexpr const char* error = "error.png";
 inline constexpr const char* camera_trajectory = "camera_trajectory.png";
 inline constexpr const char* features = "features.png";
+inline constexpr const char* joints = "joints.png";
 }  // namespace plot_files
 
 // One image point of plot (a): its trajectory and its desired position.
@@ -102,6 +103,17 @@ struct PlotSpec {
   // (e) features.png: each feature component over the iterations.
   bool features = true;
   std::vector<std::string> feature_columns;  // empty: every column named s_*
+
+  // (f) joints.png, for a run of an arm: each joint's position within its
+  // limits, its commanded and achieved velocity, and the smallest singular
+  // value of J (columns q_<name>, qdot_<name>, qdot_achieved_<name>,
+  // J_sigma_min). No joint: no plot.
+  struct Joint {
+    std::string name;
+    double lower = 0.0, upper = 0.0;  // position limits; infinite for a continuous joint
+  };
+  bool joints = true;
+  std::vector<Joint> arm_joints;
 };
 
 // Something to say about one plot file.
