@@ -1,6 +1,6 @@
 find_package(PkgConfig REQUIRED)
 # Debian's double-precision Bullet (defines BT_USE_DOUBLE_PRECISION).
-pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET GLOBAL bullet-float64)  # GLOBAL: tests/bench steps raw Bullet too
 find_package(assimp REQUIRED)
 
 add_library(servosim_world src/arm_multibody.cpp src/world.cpp src/world_model.cpp)

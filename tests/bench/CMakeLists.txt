@@ -22,3 +22,12 @@ if(SERVOSIM_HAVE_VISP)
     target_include_directories(${bench} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # visp_square_task.hpp
   endforeach()
 endif()
+
+# The arm (tests/bench/arm_bench.cpp): servosim's physics step beside a bare
+# btMultiBodyDynamicsWorld of the same arm, and the arm scene's real-time factor.
+add_executable(arm_bench arm_bench.cpp)
+target_link_libraries(arm_bench PRIVATE servosim_host servosim_world servosim_robot servosim_scene benchmark::benchmark
+                      PkgConfig::BULLET)
+target_compile_definitions(arm_bench PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+servosim_defaults(arm_bench)
+add_dependencies(arm_bench camera_points regulator)

@@ -1,5 +1,6 @@
 // The benches' main(): runs the benchmarks as BENCHMARK_MAIN() does, then
-// prints one servosim / ViSP line per pair of benchmarks that both ran, from
+// prints one servosim / reference line (the reference: ViSP, raw Bullet) per
+// pair of benchmarks that both ran, from
 // the median of the repetitions (the single run without repetitions). The
 // ratio is of CPU time per unit of work (an evaluation; a loop iteration,
 // 1 / the iterations/s rate): below 1, servosim is faster. With a
@@ -24,7 +25,7 @@ namespace servosim::bench {
 struct RatioPair {
   std::string what;
   std::string ours;
-  std::string visp;
+  std::string reference;  // the same work done by the reference (ViSP, raw Bullet)
   std::string rate;
 };
 
@@ -44,7 +45,7 @@ class CollectingReporter : public benchmark::ConsoleReporter {
       if (run.run_type == Run::RT_Aggregate && !median) continue;
       const std::string name = run.run_name.str();
       for (const RatioPair& p : pairs_) {
-        if (name != p.ours && name != p.visp) continue;
+        if (name != p.ours && name != p.reference) continue;
         double seconds = 0.0;
         if (p.rate.empty()) {
           seconds = run.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
@@ -62,14 +63,15 @@ class CollectingReporter : public benchmark::ConsoleReporter {
   void print_ratios() const {
     bool header = false;
     for (const RatioPair& p : pairs_) {
-      double ours = 0.0, visp = 0.0;
-      if (!seconds_of(p.ours, ours) || !seconds_of(p.visp, visp)) continue;
+      double ours = 0.0, reference = 0.0;
+      if (!seconds_of(p.ours, ours) || !seconds_of(p.reference, reference)) continue;
       if (!header) {
-        std::printf("\nservosim / ViSP, median CPU time per evaluation or loop iteration (below 1: servosim faster):\n");
+        std::printf("\nservosim / the reference (ViSP, raw Bullet), median CPU time per unit of work "
+                    "(below 1: servosim faster):\n");
         header = true;
       }
-      std::printf("  %-44s %10s / %-10s = %.3gx\n", p.what.c_str(), format(ours).c_str(), format(visp).c_str(),
-                  ours / visp);
+      std::printf("  %-44s %10s / %-10s = %.3gx\n", p.what.c_str(), format(ours).c_str(), format(reference).c_str(),
+                  ours / reference);
     }
     std::fflush(stdout);
   }

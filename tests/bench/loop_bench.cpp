@@ -97,9 +97,9 @@ BENCHMARK(BM_Loop4PointIbvsCurrent_ViSP)->Unit(benchmark::kMillisecond);
 int main(int argc, char** argv) {
   std::vector<servosim::bench::RatioPair> pairs;
 #if SERVOSIM_BENCH_VISP
-  pairs = {{"whole loop, C = (1/2 L + 1/2 L*)+ (mean)", "BM_Loop4PointIbvsMean", "BM_Loop4PointIbvsMean_ViSP",
+  pairs = {{"ViSP: whole loop, mean", "BM_Loop4PointIbvsMean", "BM_Loop4PointIbvsMean_ViSP",
             "iterations/s"},
-           {"whole loop, C = L+ (current)", "BM_Loop4PointIbvsCurrent", "BM_Loop4PointIbvsCurrent_ViSP",
+           {"ViSP: whole loop, current", "BM_Loop4PointIbvsCurrent", "BM_Loop4PointIbvsCurrent_ViSP",
             "iterations/s"}};
 #endif
   return servosim::bench::run_with_ratios(argc, argv, pairs);

@@ -179,10 +179,10 @@ BENCHMARK(BM_PseudoInverse8x6_ViSP);
 int main(int argc, char** argv) {
   std::vector<servosim::bench::RatioPair> pairs;
 #if SERVOSIM_BENCH_VISP
-  pairs = {{"control law, QR pseudo-inverse", "BM_FourPointControlLaw/qr", "BM_FourPointControlLaw_ViSP", ""},
-           {"control law, SVD pseudo-inverse", "BM_FourPointControlLaw/svd", "BM_FourPointControlLaw_ViSP", ""},
-           {"8x6 pseudo-inverse, QR (ViSP: SVD)", "BM_PseudoInverse8x6", "BM_PseudoInverse8x6_ViSP", ""},
-           {"8x6 pseudo-inverse, SVD", "BM_PseudoInverse8x6_SVD", "BM_PseudoInverse8x6_ViSP", ""}};
+  pairs = {{"ViSP: control law, QR pseudo-inverse", "BM_FourPointControlLaw/qr", "BM_FourPointControlLaw_ViSP", ""},
+           {"ViSP: control law, SVD pseudo-inverse", "BM_FourPointControlLaw/svd", "BM_FourPointControlLaw_ViSP", ""},
+           {"ViSP: 8x6 pseudo-inverse, QR (ViSP: SVD)", "BM_PseudoInverse8x6", "BM_PseudoInverse8x6_ViSP", ""},
+           {"ViSP: 8x6 pseudo-inverse, SVD", "BM_PseudoInverse8x6_SVD", "BM_PseudoInverse8x6_ViSP", ""}};
 #endif
   return servosim::bench::run_with_ratios(argc, argv, pairs);
 }
