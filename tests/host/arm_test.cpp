@@ -9,6 +9,7 @@
 // reach is refused at its line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -81,6 +82,12 @@ TEST_F(ArmIbvs, Converges) {
   ASSERT_TRUE(s.converged) << s.reason << ": " << s.message;
   EXPECT_LT(s.final_translation_error_m, 1e-5);
   EXPECT_LT(s.final_rotation_error_deg, 1e-3);
+  // The summary's arm events: far from singular, no limit reached.
+  const auto sigma = arm_->result.log.column("J_sigma_min");
+  EXPECT_EQ(s.extra.at("arm_sigma_min"), output::ExtraValue(*std::min_element(sigma.begin(), sigma.end())));
+  EXPECT_EQ(s.extra.at("arm_damped_iterations"), output::ExtraValue(0.0));
+  EXPECT_EQ(s.extra.at("arm_joint_limit_stops"), output::ExtraValue(0.0));
+  EXPECT_EQ(free_->result.summary.extra.count("arm_sigma_min"), 0u);
 }
 
 TEST_F(ArmIbvs, JointsFollowTheirVelocitiesExactlyWithinTheLimits) {
@@ -224,6 +231,30 @@ TEST(ArmPlant, AKinematicJointStopsAtItsLimit) {
   EXPECT_TRUE(arm.control_pose().isApprox(r.wMb * r.model->link_pose(arm.joint_positions(), link) *
                                               scene.cameras[0].bMc,
                                           1e-14));
+}
+
+// Near a singular configuration (the wrist straight: joints 4 and 6
+// aligned) the resolved q_dot stays bounded: the smallest direction's gain
+// is sigma_min / s0^2 < 1 / s0, not 1 / sigma_min; away from it, J q_dot = v
+// exactly.
+TEST(ArmPlant, NearASingularityTheJointVelocitiesStayBounded) {
+  scene::Scene scene = scene::load_scene(kScenes + "arm_ibvs_square.yaml");
+  scene.robots[0].actuation = scene::Robot::Actuation::Kinematic;
+  world::World world(scene);
+  host::ArmPlant arm(world, 0, world.frame_index("camera"));
+  robot::VectorX q(6);
+  q << 0.1, 0.3, 1.2, 0.2, 1e-7, -0.3;
+  world.set_robot_q(0, q);
+  ASSERT_LT(arm.jacobian_sigma_min(), 1e-6);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(arm.jacobian(), Eigen::ComputeFullU);
+  const Vector6 v = svd.matrixU().col(5);  // the direction J can hardly give
+  EXPECT_LT(arm.command_for(v).norm(), 1.0 / host::ArmPlant::kSingularSigma);
+  EXPECT_GT(arm.command_for(v).norm(), 0.0);
+  q(4) = 1.0;  // wrist bent: regular
+  world.set_robot_q(0, q);
+  ASSERT_GT(arm.jacobian_sigma_min(), host::ArmPlant::kSingularSigma);
+  const Vector6 w = (Vector6() << 0.01, -0.02, 0.03, 0.1, -0.05, 0.2).finished();
+  EXPECT_LT((arm.jacobian() * arm.command_for(w) - w).norm(), 1e-12);
 }
 
 // A run of the arm draws its joints (positions within the limits, commanded

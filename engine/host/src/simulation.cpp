@@ -135,6 +135,11 @@ void Simulation::Impl::stop(const StopRequest& request) {
   sum.final_translation_error_m = (wMc.translation() - wMc_star.translation()).norm();
   sum.final_rotation_error_deg =
       theta_u_from_rotation(wMc_star.linear().transpose() * wMc.linear()).norm() * 180.0 / M_PI;
+  if (!plant.joint_names().empty()) {  // the arm's events (docs/outputs.md)
+    sum.extra["arm_sigma_min"] = std::isfinite(arm_sigma_min) ? arm_sigma_min : kNaN;
+    sum.extra["arm_damped_iterations"] = static_cast<double>(arm_damped_iterations);
+    sum.extra["arm_joint_limit_stops"] = static_cast<double>(arm_limit_stops);
+  }
 }
 
 void Simulation::Impl::log_row() {
@@ -250,8 +255,12 @@ bool Simulation::Impl::iterate() {
     for (Eigen::Index i = 0; i < q.size(); ++i)
       row[c++] = q_previous.size() == q.size() ? (q(i) - q_previous(i)) / dt : kNaN;
     q_previous = q;
-    row[c++] = plant.jacobian_sigma_min();
+    const double sigma_min = plant.jacobian_sigma_min();
+    row[c++] = sigma_min;
     row[c++] = plant.joints_at_limit();
+    arm_sigma_min = std::min(arm_sigma_min, sigma_min);
+    arm_damped_iterations += sigma_min < ArmPlant::kSingularSigma ? 1 : 0;
+    arm_limit_stops += plant.joints_at_limit();
   }
   log_row();
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -36,6 +37,11 @@ struct Simulation::Impl {
   Vector6 v = Vector6::Zero();
   Vector6 v_applied = Vector6::Zero();
   Eigen::VectorXd q_previous;  // an arm's joints at the previous iteration (empty at the first)
+  // An arm's events over the run, for summary.json: the smallest sigma_min
+  // of J, the iterations whose q_dot was damped (sigma_min below
+  // ArmPlant::kSingularSigma), the joint stops at a limit.
+  double arm_sigma_min = std::numeric_limits<double>::infinity();
+  std::int64_t arm_damped_iterations = 0, arm_limit_stops = 0;
   int64_t iteration = 0;
   std::vector<double> row;  // the iteration's log row
   bool row_kept = true;     // the last row is in result.log (a row-limited log keeps some only)
