@@ -87,16 +87,22 @@ bool grazing(const Vector3& u, const Vector3& n, double d) {
   return !rangefinder_hit(sn, d).has_echo();
 }
 
-// The unit normal of the least-squares plane through `points`, or nothing when
-// there are fewer than 3 or they lie on one line (no plane is defined).
-std::optional<Vector3> fit_normal(const std::vector<Vector3>& points) {
-  if (points.size() < 3) return std::nullopt;
+// The eigen-decomposition of the points' scatter about their centroid
+// (eigenvalues ascending): the directions of least and most spread.
+Eigen::SelfAdjointEigenSolver<Matrix3> scatter(const std::vector<Vector3>& points) {
   Vector3 c = Vector3::Zero();
   for (const Vector3& p : points) c += p;
   c /= static_cast<double>(points.size());
   Matrix3 S = Matrix3::Zero();
   for (const Vector3& p : points) S += (p - c) * (p - c).transpose();
-  const Eigen::SelfAdjointEigenSolver<Matrix3> es(S);
+  return Eigen::SelfAdjointEigenSolver<Matrix3>(S);
+}
+
+// The unit normal of the least-squares plane through `points`, or nothing when
+// there are fewer than 3 or they lie on one line (no plane is defined).
+std::optional<Vector3> fit_normal(const std::vector<Vector3>& points) {
+  if (points.size() < 3) return std::nullopt;
+  const Eigen::SelfAdjointEigenSolver<Matrix3> es = scatter(points);
   // Eigenvalues ascending: the spread across the best line must be more than
   // 1e-6 of the spread along it.
   if (!(es.eigenvalues()(1) > 1e-12 * es.eigenvalues()(2))) return std::nullopt;
@@ -165,12 +171,7 @@ void check_fit_is_possible(const std::vector<Beam>& beams) {
     points.push_back(b.o);
     points.push_back(b.o + b.u);
   }
-  Vector3 c = Vector3::Zero();
-  for (const Vector3& p : points) c += p;
-  c /= static_cast<double>(points.size());
-  Matrix3 S = Matrix3::Zero();
-  for (const Vector3& p : points) S += (p - c) * (p - c).transpose();
-  const Eigen::SelfAdjointEigenSolver<Matrix3> es(S);
+  const Eigen::SelfAdjointEigenSolver<Matrix3> es = scatter(points);
   if (!(es.eigenvalues()(0) > 1e-12 * es.eigenvalues()(2)))
     throw std::invalid_argument(
         "proximity: parameter 'normal': fit needs beams that are not all in one plane (such beams hit a plane "
