@@ -319,5 +319,72 @@ controller: {plugin: regulator, gain: 0.5}
   }
 }
 
+// The robots section's errors, each at its line in our words.
+TEST(ArmScene, RobotErrorsAreMarkedAtTheirLine) {
+  const std::string base = R"(robots:
+  - name: arm
+    urdf: ../../../assets/robots/servosim_arm6.urdf
+    actuation: kinematic
+world:
+  bodies:
+    - name: target
+      pose: {translation: [0.5, 0, -0.35], rpy_deg: [180, 0, 0]}
+targets:
+  - {name: square, body: target, points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]]}
+cameras:
+  - name: camera
+    intrinsics: {fx: 800, fy: 800, cx: 320, cy: 240, width: 640, height: 480}
+    robot: {name: arm, link: tool0, pose: {rpy_deg: [0, 0, 180]}}
+    relative_to: target
+    desired_cMo: {translation: [0, 0, 0.75]}
+sensors:
+  - {name: p, plugin: camera_points, camera: camera, params: {target: square}}
+controller: {plugin: regulator, gain: 0.5}
+)";
+  const std::string file = std::string(SERVOSIM_TEST_SCENES) + "/arm_errors.yaml";
+  ASSERT_NO_THROW(host::make_model(scene::load_scene_from_string(base, file)));
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* location;  // file:line:col: key
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"robot: {name: arm,", "robot: {name: arms,", ":14:19: cameras[0].robot.name", "'arms' names no robot"},
+      {"actuation: kinematic", "actuation: hydraulic", ":4:16: robots[0].actuation",
+       "expected 'dynamic' (Bullet's joint velocity motors under gravity) or 'kinematic'"},
+      {"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 0]", ":5:16: robots[0].q_initial",
+       "expected 6 joint positions"},
+      {"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 3, 0, 0, 0, 0]", ":5:16: robots[0].q_initial[1]",
+       "expected a position within the limits of joint 'joint2', [-2.09"},
+      {"    desired_cMo:", "    initial_cMo: {translation: [0, 0, 0.9]}\n    desired_cMo:", "", "got both"},
+      {"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 0, 0, 0, 0, 0]\n", "", ""},
+      {"urdf: ../../../assets/robots/servosim_arm6.urdf", "urdf: nowhere.urdf", ":3:11: robots[0].urdf",
+       "no robot description (URDF) 'nowhere.urdf'"},
+  };
+  for (const Case& c : cases) {
+    std::string text = base;
+    text.replace(text.find(c.from), std::string(c.from).size(), c.to);
+    if (std::string(c.expect).empty()) {  // q_initial alone: accepted, the camera's initial pose follows
+      EXPECT_NO_THROW(host::make_model(scene::load_scene_from_string(text, file))) << c.to;
+      continue;
+    }
+    if (std::string(c.location).empty() && std::string(c.expect) == "got both") {
+      text.replace(text.find("actuation: kinematic"), 20, "actuation: kinematic\n    q_initial: [0, 0.5, 1.5, 0, 1, 0]");
+    }
+    try {
+      host::make_model(scene::load_scene_from_string(text, file));
+      ADD_FAILURE() << "accepted: " << c.to;
+    } catch (const scene::SceneError& e) {
+      const std::string what = e.what();
+      if (std::string(c.location).size() > 0)
+        EXPECT_EQ(what.rfind(file + c.location, 0), 0u) << what;
+      else
+        EXPECT_EQ(what.rfind(file + ":", 0), 0u) << what;
+      EXPECT_NE(what.find(c.expect), std::string::npos) << what;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace servosim

@@ -161,7 +161,8 @@ void WorldModel::add_robot(const scene::Scene& scene, std::size_t index) {
     for (int i = 0; i < n; ++i)
       if (!(r.q_initial(i) >= lower(i) && r.q_initial(i) <= upper(i)))
         throw scene::SceneError(spec.q_mark, path + ".q_initial[" + std::to_string(i) + "]",
-                                "expected a position within joint '" + model.actuated_joint(i).name + "''s limits [" +
+                                "expected a position within the limits of joint '" + model.actuated_joint(i).name +
+                                    "', [" +
                                     std::to_string(lower(i)) + ", " + std::to_string(upper(i)) + "], got " +
                                     std::to_string(r.q_initial(i)));
   }
@@ -206,8 +207,8 @@ void WorldModel::add_robot(const scene::Scene& scene, std::size_t index) {
     }
   } else if (camera != nullptr && camera->initial_given) {
     throw scene::SceneError(camera->initial_mark, "cameras[0].initial",
-                            "expected either the camera's initial pose or robot '" + spec.name +
-                                "''s q_initial, got both");
+                            "expected either the camera's initial pose or the q_initial of robot '" + spec.name +
+                                "', got both");
   }
 
   r.first_link_frame = static_cast<int>(frames_.size());
