@@ -144,6 +144,9 @@ int check(const Options& opt) {
   }
   std::cout << opt.scene << ": OK (" << scene.sensors.size() << " sensor(s), " << sim.s_star().size()
             << " features, controller " << scene.controller.plugin << ")\n";
+  for (const scene::Robot& r : scene.robots)
+    std::cout << "  robot " << r.name << ": " << r.urdf_file << ", "
+              << (r.actuation == scene::Robot::Actuation::Dynamic ? "dynamic" : "kinematic") << " actuation\n";
   return 0;
 }
 
