@@ -483,7 +483,12 @@ class ControllerUnderTest {
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
     const int k = static_cast<int>(s.size());
     const Eigen::VectorXd e = s - s_star;
-    const RowMajor L = L_hat, Ls = L_star, L2 = call.L2;
+    // Checked before the k x 6 copies (a debug Eigen asserts on a wrong size).
+    if (L_hat.cols() != 6 || L_star.cols() != 6 || L_hat.rows() != k || L_star.rows() != k)
+      throw std::runtime_error("testkit: L_hat and L_star need one row per feature and 6 columns");
+    if (call.L2.size() != 0 && call.L2.cols() != 6) throw std::runtime_error("testkit: L2 needs 6 columns");
+    const RowMajor L = L_hat, Ls = L_star;
+    const RowMajor L2 = call.L2.size() == 0 ? RowMajor(0, 6) : RowMajor(call.L2);
     const std::vector<uint8_t> valid(static_cast<std::size_t>(k), 1);
     if (L2.rows() != call.s2.size()) throw std::runtime_error("testkit: L2 needs one row per secondary feature");
     servosim_controller_input in{};
