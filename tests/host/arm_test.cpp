@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -19,6 +18,7 @@
 
 #include <Eigen/SVD>
 
+#include "run_servosim.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/plant.hpp"
 #include "servosim/host/simulation.hpp"
@@ -263,8 +263,8 @@ TEST(ArmScene, ARunDrawsTheJointsPlot) {
   const std::filesystem::path out = std::filesystem::path(testing::TempDir()) / "servosim_arm_plots";
   std::filesystem::remove_all(out);
   for (const auto& [scene, joints] : {std::pair{"arm_ibvs_square.yaml", true}, std::pair{"square_ibvs_mean.yaml", false}}) {
-    const std::string cmd = std::string(SERVOSIM_CLI) + " run -q " + kScenes + scene + " --out " + (out / scene).string();
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const test::CommandResult r = test::servosim("run -q " + kScenes + scene + " --out " + (out / scene).string());
+    ASSERT_EQ(r.code, 0) << r.output;
     const std::filesystem::path png = out / scene / "joints.png";
     EXPECT_EQ(std::filesystem::exists(png), joints) << png;
     if (joints) {
@@ -278,48 +278,8 @@ TEST(ArmScene, ARunDrawsTheJointsPlot) {
   std::filesystem::remove_all(out);
 }
 
-TEST(ArmScene, APoseTheArmCannotReachIsRefusedAtItsLine) {
-  std::string text = R"(robots:
-  - name: arm
-    urdf: ../../../assets/robots/servosim_arm6.urdf
-world:
-  bodies:
-    - name: target
-      pose: {translation: [3.0, 0, 0], rpy_deg: [180, 0, 0]}
-targets:
-  - {name: square, body: target, points: [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]]}
-cameras:
-  - name: camera
-    intrinsics: {fx: 800, fy: 800, cx: 320, cy: 240, width: 640, height: 480}
-    robot: {name: arm, link: tool0}
-    relative_to: target
-    desired_cMo: {translation: [0, 0, 0.75]}
-sensors:
-  - {name: p, plugin: camera_points, camera: camera, params: {target: square}}
-controller: {plugin: regulator, gain: 0.5}
-)";
-  const std::string file = std::string(SERVOSIM_TEST_SCENES) + "/arm_far.yaml";
-  const scene::Scene far = scene::load_scene_from_string(text, file);
-  try {
-    host::make_model(far);
-    FAIL() << "an unreachable desired pose was accepted";
-  } catch (const scene::SceneError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(file + ":15:18: cameras[0].desired: robot 'arm' cannot put camera", 0), 0u)
-        << e.what();
-  }
-  // A link the URDF does not have.
-  text.replace(text.find("link: tool0"), 11, "link: hand");
-  try {
-    host::make_model(scene::load_scene_from_string(text, file));
-    FAIL() << "an unknown link was accepted";
-  } catch (const scene::SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("cameras[0].robot.link: 'hand' names no link of robot 'arm'"),
-              std::string::npos)
-        << e.what();
-  }
-}
-
-// The robots section's errors, each at its line in our words.
+// The robots section's errors, each at its line in our words: a pose the
+// arm cannot reach, a link or robot the scene names wrongly, q_initial.
 TEST(ArmScene, RobotErrorsAreMarkedAtTheirLine) {
   const std::string base = R"(robots:
   - name: arm
@@ -342,45 +302,48 @@ sensors:
 controller: {plugin: regulator, gain: 0.5}
 )";
   const std::string file = std::string(SERVOSIM_TEST_SCENES) + "/arm_errors.yaml";
+  const auto edited = [&](std::initializer_list<std::pair<const char*, const char*>> edits) {
+    std::string text = base;
+    for (const auto& [from, to] : edits) text.replace(text.find(from), std::string(from).size(), to);
+    return text;
+  };
   ASSERT_NO_THROW(host::make_model(scene::load_scene_from_string(base, file)));
+  // q_initial alone: accepted, the camera's initial pose follows from it.
+  EXPECT_NO_THROW(host::make_model(scene::load_scene_from_string(
+      edited({{"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 0, 0, 0, 0, 0]"}}), file)));
+
+  const char* const kAfterActuation = "actuation: kinematic";
   struct Case {
-    const char* from;
-    const char* to;
+    std::string text;
     const char* location;  // file:line:col: key
-    const char* expect;
+    const char* expect;    // in the detail
   };
   const Case cases[] = {
-      {"robot: {name: arm,", "robot: {name: arms,", ":14:19: cameras[0].robot.name", "'arms' names no robot"},
-      {"actuation: kinematic", "actuation: hydraulic", ":4:16: robots[0].actuation",
+      {edited({{"translation: [0.5, 0, -0.35]", "translation: [3.0, 0, 0]"}}), ":16:18: cameras[0].desired",
+       "robot 'arm' cannot put camera 'camera' at this pose within its joint limits"},
+      {edited({{"link: tool0", "link: hand"}}), ":12:5: cameras[0].robot.link",
+       "'hand' names no link of robot 'arm'"},
+      {edited({{"robot: {name: arm,", "robot: {name: arms,"}}), ":14:19: cameras[0].robot.name",
+       "'arms' names no robot"},
+      {edited({{kAfterActuation, "actuation: hydraulic"}}), ":4:16: robots[0].actuation",
        "expected 'dynamic' (Bullet's joint velocity motors under gravity) or 'kinematic'"},
-      {"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 0]", ":5:16: robots[0].q_initial",
+      {edited({{kAfterActuation, "actuation: kinematic\n    q_initial: [0, 0]"}}), ":5:16: robots[0].q_initial",
        "expected 6 joint positions"},
-      {"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 3, 0, 0, 0, 0]", ":5:16: robots[0].q_initial[1]",
-       "expected a position within the limits of joint 'joint2', [-2.09"},
-      {"    desired_cMo:", "    initial_cMo: {translation: [0, 0, 0.9]}\n    desired_cMo:", "", "got both"},
-      {"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 0, 0, 0, 0, 0]\n", "", ""},
-      {"urdf: ../../../assets/robots/servosim_arm6.urdf", "urdf: nowhere.urdf", ":3:11: robots[0].urdf",
+      {edited({{kAfterActuation, "actuation: kinematic\n    q_initial: [0, 3, 0, 0, 0, 0]"}}),
+       ":5:16: robots[0].q_initial[1]", "expected a position within the limits of joint 'joint2', [-2.09"},
+      {edited({{kAfterActuation, "actuation: kinematic\n    q_initial: [0, 0.5, 1.5, 0, 1, 0]"},
+               {"    desired_cMo:", "    initial_cMo: {translation: [0, 0, 0.9]}\n    desired_cMo:"}}),
+       ":17:18: cameras[0].initial", "expected either the camera's initial pose or the q_initial of robot 'arm'"},
+      {edited({{"urdf: ../../../assets/robots/servosim_arm6.urdf", "urdf: nowhere.urdf"}}), ":3:11: robots[0].urdf",
        "no robot description (URDF) 'nowhere.urdf'"},
   };
   for (const Case& c : cases) {
-    std::string text = base;
-    text.replace(text.find(c.from), std::string(c.from).size(), c.to);
-    if (std::string(c.expect).empty()) {  // q_initial alone: accepted, the camera's initial pose follows
-      EXPECT_NO_THROW(host::make_model(scene::load_scene_from_string(text, file))) << c.to;
-      continue;
-    }
-    if (std::string(c.location).empty() && std::string(c.expect) == "got both") {
-      text.replace(text.find("actuation: kinematic"), 20, "actuation: kinematic\n    q_initial: [0, 0.5, 1.5, 0, 1, 0]");
-    }
     try {
-      host::make_model(scene::load_scene_from_string(text, file));
-      ADD_FAILURE() << "accepted: " << c.to;
+      host::make_model(scene::load_scene_from_string(c.text, file));
+      ADD_FAILURE() << "accepted:\n" << c.text;
     } catch (const scene::SceneError& e) {
       const std::string what = e.what();
-      if (std::string(c.location).size() > 0)
-        EXPECT_EQ(what.rfind(file + c.location, 0), 0u) << what;
-      else
-        EXPECT_EQ(what.rfind(file + ":", 0), 0u) << what;
+      EXPECT_EQ(what.rfind(file + c.location + ": ", 0), 0u) << what;
       EXPECT_NE(what.find(c.expect), std::string::npos) << what;
     }
   }

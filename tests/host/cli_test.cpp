@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "run_servosim.hpp"
 #include "read_file.hpp"
 
 namespace {
@@ -18,23 +19,8 @@ namespace fs = std::filesystem;
 const std::string kScenes = std::string(SERVOSIM_SOURCE_DIR) + "/scenes/";
 const std::string kTestScenes = std::string(SERVOSIM_TEST_SCENES) + "/";
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result servosim(const std::string& args) {
-  const std::string cmd = std::string(SERVOSIM_CLI) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = servosim::test::CommandResult;
+using servosim::test::servosim;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::path(testing::TempDir()) / ("servosim_cli_" + name);

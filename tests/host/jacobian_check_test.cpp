@@ -12,6 +12,7 @@
 #include <fstream>
 #include <string>
 
+#include "run_servosim.hpp"
 #include "servosim/host/jacobian_check.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
@@ -218,23 +219,8 @@ TEST(JacobianCheck, AMeasureThatFailsIsReportedNotJudged) {
 
 // --- the command ------------------------------------------------------------
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result servosim(const std::string& args) {
-  const std::string cmd = std::string(SERVOSIM_CLI) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = test::CommandResult;
+using test::servosim;
 
 fs::path scene_file(const std::string& name, const std::string& yaml) {
   const fs::path dir = fs::path(testing::TempDir()) / "servosim_jacobian_cli";

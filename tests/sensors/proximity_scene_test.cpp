@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "run_servosim.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/math/se3.hpp"
@@ -77,16 +78,9 @@ TEST(ProximityScene, PlanarRestBringsTheToolParallelToTheWallAtTenCentimetres) {
 TEST(ProximityScene, RunsHeadlessFromTheCommandLine) {
   const fs::path out = fs::path(testing::TempDir()) / "servosim_proximity_planar_rest";
   fs::remove_all(out);
-  const std::string cmd = std::string(SERVOSIM_CLI) + " run " + kScene + " --out " + out.string() + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
-  const int status = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  EXPECT_EQ(WEXITSTATUS(status), 0) << output;
+  const test::CommandResult r = test::servosim("run " + kScene + " --out " + out.string());
+  const std::string& output = r.output;
+  EXPECT_EQ(r.code, 0) << output;
   for (const char* f : {"log.csv", "summary.json", "features.png", "error.png", "velocity.png", "camera_trajectory.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << output;
   fs::remove_all(out);
