@@ -19,6 +19,7 @@
 #include <Eigen/SVD>
 
 #include "run_servosim.hpp"
+#include "servo_run.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/plant.hpp"
 #include "servosim/host/simulation.hpp"
@@ -33,23 +34,15 @@ namespace {
 
 const std::string kScenes = std::string(SERVOSIM_SOURCE_DIR) + "/scenes/";
 
-struct ArmRun {
-  scene::Scene scene;
-  host::RunResult result;
-  std::vector<Pose> cMo;  // at the start of every iteration, then the final pose
-};
+using test::run_scene;
+using ArmRun = test::ServoRun;
 
-ArmRun run_scene(const scene::Scene& scene) {
-  ArmRun r{scene, {}, {}};
-  const loader::PluginRegistry registry = host::registry_for(r.scene);
-  host::Simulation sim(r.scene, registry);
+// cMo of every iteration: the camera relative to the square.
+std::vector<Pose> cMo_of(const ArmRun& r) {
   const Pose wMo = r.scene.find_body("target")->wMb;
-  do {
-    r.cMo.push_back(sim.wMc().inverse() * wMo);
-  } while (sim.step());
-  r.cMo.push_back(sim.wMc().inverse() * wMo);
-  r.result = sim.result();
-  return r;
+  std::vector<Pose> out;
+  for (const Pose& wMc : r.wMc) out.push_back(wMc.inverse() * wMo);
+  return out;
 }
 
 class ArmIbvs : public ::testing::Test {
@@ -141,11 +134,12 @@ struct PathDifference {
   double translation = 0.0, rotation_deg = 0.0;
 };
 
-PathDifference path_difference(const ArmRun& a, const ArmRun& b) {
+PathDifference path_difference(const ArmRun& run_a, const ArmRun& run_b) {
   PathDifference d;
-  for (std::size_t k = 0; k < std::min(a.cMo.size(), b.cMo.size()); ++k) {
-    d.translation = std::max(d.translation, (a.cMo[k].translation() - b.cMo[k].translation()).norm());
-    d.rotation_deg = std::max(d.rotation_deg, theta_u_from_rotation(a.cMo[k].linear() * b.cMo[k].linear().transpose())
+  const std::vector<Pose> a = cMo_of(run_a), b = cMo_of(run_b);
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
+    d.translation = std::max(d.translation, (a[k].translation() - b[k].translation()).norm());
+    d.rotation_deg = std::max(d.rotation_deg, theta_u_from_rotation(a[k].linear() * b[k].linear().transpose())
                                                       .norm() * 180.0 / M_PI);
   }
   return d;
@@ -153,7 +147,7 @@ PathDifference path_difference(const ArmRun& a, const ArmRun& b) {
 
 TEST_F(ArmIbvs, CameraPathIsTheFreeFlyingCamerasOfTheSameTask) {
   ASSERT_TRUE(free_->result.summary.converged);
-  EXPECT_NEAR(static_cast<double>(arm_->cMo.size()), static_cast<double>(free_->cMo.size()), 1.0);
+  EXPECT_NEAR(static_cast<double>(arm_->wMc.size()), static_cast<double>(free_->wMc.size()), 1.0);
   const PathDifference d = path_difference(*arm_, *free_);
   std::cout << "arm vs free-flying camera, dt = 40 ms: " << d.translation * 1e3 << " mm, " << d.rotation_deg
             << " deg at most\n";
@@ -199,7 +193,7 @@ TEST_F(ArmIbvs, DynamicArmConvergesAndItsMotorsLagALittle) {
       ideal_lag = std::max(ideal_lag, std::abs(ideal_achieved[k] - ideal_command[k - 1]));
   }
   const PathDifference d = path_difference(*dynamic_, *arm_);
-  std::cout << "dynamic arm: " << dynamic_->cMo.size() - 1 << " iterations (kinematic " << arm_->cMo.size() - 1
+  std::cout << "dynamic arm: " << dynamic_->wMc.size() - 1 << " iterations (kinematic " << arm_->wMc.size() - 1
             << "); largest |achieved - commanded q_dot| " << lag << " rad/s of commands up to " << largest
             << "; camera path " << d.translation * 1e3 << " mm, " << d.rotation_deg << " deg from the kinematic arm's\n";
   EXPECT_LT(ideal_lag, 1e-12);   // kinematic: exactly the command

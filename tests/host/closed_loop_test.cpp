@@ -16,6 +16,7 @@
 #include "servosim/math/linalg.hpp"
 #include "servosim/output/log_columns.hpp"
 #include "servosim/math/se3.hpp"
+#include "servo_run.hpp"
 #include "servosim/scene/scene_loader.hpp"
 #include "servosim/vs/point_feature.hpp"
 
@@ -25,24 +26,8 @@ namespace {
 const std::string kScenes = std::string(SERVOSIM_SOURCE_DIR) + "/scenes/";
 const std::string kTestScenes = std::string(SERVOSIM_TEST_SCENES) + "/";
 
-// A finished run of a scene, with the camera pose at every iteration.
-struct ServoRun {
-  scene::Scene scene;
-  host::RunResult result;
-  std::vector<Pose> wMc;  // before each iteration's motion, then the final pose
-};
-
-ServoRun run_scene(const scene::Scene& scene) {
-  ServoRun r{scene, {}, {}};
-  const loader::PluginRegistry registry = host::registry_for(r.scene);
-  host::Simulation sim(r.scene, registry);
-  do {
-    r.wMc.push_back(sim.wMc());
-  } while (sim.step());
-  r.wMc.push_back(sim.wMc());
-  r.result = sim.result();
-  return r;
-}
+using test::run_scene;
+using test::ServoRun;
 
 ServoRun run_scene(const std::string& path) { return run_scene(scene::load_scene(path)); }
 

@@ -18,6 +18,7 @@
 #include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/math/se3.hpp"
+#include "servo_run.hpp"
 #include "servosim/scene/scene_loader.hpp"
 
 namespace servosim {
@@ -25,23 +26,8 @@ namespace {
 
 const std::string kScene = std::string(SERVOSIM_SOURCE_DIR) + "/scenes/moments_normalized.yaml";
 
-struct ServoRun {
-  scene::Scene scene;
-  host::RunResult result;
-  std::vector<Pose> wMc;  // before each iteration's motion, then the final pose
-};
-
-ServoRun run_scene(const scene::Scene& scene) {
-  ServoRun r{scene, {}, {}};
-  const loader::PluginRegistry registry = host::registry_for(r.scene);
-  host::Simulation sim(r.scene, registry);
-  do {
-    r.wMc.push_back(sim.wMc());
-  } while (sim.step());
-  r.wMc.push_back(sim.wMc());
-  r.result = sim.result();
-  return r;
-}
+using test::run_scene;
+using test::ServoRun;
 
 // How far a path is from the straight line through its ends.
 struct Straightness {
