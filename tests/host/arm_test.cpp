@@ -251,6 +251,18 @@ TEST(ArmPlant, NearASingularityTheJointVelocitiesStayBounded) {
   EXPECT_LT((arm.jacobian() * arm.command_for(w) - w).norm(), 1e-12);
 }
 
+// s* learned by putting the arm's camera at the desired pose (inverse
+// kinematics) is the computed s*, and the arm is put back exactly.
+TEST(ArmPlant, LearnedDesiredFeaturesAreTheComputedOnes) {
+  scene::Scene scene = scene::load_scene(kScenes + "arm_ibvs_square.yaml");
+  const host::Simulation computed(host::make_model(scene));
+  scene.sensors[0].desired = scene::Sensor::Desired::Learned;
+  const host::Simulation learned(host::make_model(scene));
+  ASSERT_EQ(learned.s_star().size(), computed.s_star().size());
+  EXPECT_LT((learned.s_star() - computed.s_star()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(learned.wMc().matrix(), computed.wMc().matrix());
+}
+
 // A run of the arm draws its joints (positions within the limits, commanded
 // and achieved velocities, sigma_min of J); a free-flying camera's has none.
 TEST(ArmScene, ARunDrawsTheJointsPlot) {

@@ -91,7 +91,8 @@ bool ArmPlant::apply(const Eigen::VectorXd& q_dot, double dt) {
 
 Eigen::VectorXd ArmPlant::command_for(const Vector6& v) const {
   const Eigen::Matrix<double, 6, Eigen::Dynamic> J = jacobian();
-  const double sigma_min = jacobian_sigma_min();
+  const Eigen::VectorXd sigma = singular_values(J);
+  const double sigma_min = sigma.size() == 6 ? sigma(5) : 0.0;
   // Damping only near a singular configuration: with mu^2 = s0^2 - sigma_min^2
   // the smallest direction's gain, sigma_min / (sigma_min^2 + mu^2), is
   // sigma_min / s0^2, below 1 / s0 however close to singular J gets.
@@ -109,10 +110,16 @@ const Pose& ArmPlant::control_pose() const { return world_.wMf(frame_); }
 
 void ArmPlant::place(const Pose& wMc) {
   const auto& r = world_.robot(robot_);
-  const auto q = r.model->inverse_kinematics(r.wMb.inverse(Eigen::Isometry) * wMc, link_, lMc_, world_.robot_q(robot_),
-                                             1e-13);
-  if (!q) throw std::runtime_error("robot '" + r.name + "' cannot put its camera at the requested pose");
-  world_.set_robot_q(robot_, *q);
+  // From where the arm is (a small move: a Jacobian check), else from the
+  // postures solved at load (learning s* at the desired pose).
+  for (const Eigen::VectorXd* seed : {&world_.robot_q(robot_), &r.q_desired, &r.q_initial}) {
+    if (seed->size() != dof()) continue;
+    if (const auto q = r.model->inverse_kinematics(r.wMb.inverse(Eigen::Isometry) * wMc, link_, lMc_, *seed, 1e-13)) {
+      world_.set_robot_q(robot_, *q);
+      return;
+    }
+  }
+  throw std::runtime_error("robot '" + r.name + "' cannot put its camera at the requested pose");
 }
 
 void ArmPlant::restore(const Eigen::VectorXd& q) { world_.set_robot_q(robot_, q); }

@@ -135,7 +135,7 @@ void Simulation::Impl::stop(const StopRequest& request) {
   sum.final_translation_error_m = (wMc.translation() - wMc_star.translation()).norm();
   sum.final_rotation_error_deg =
       theta_u_from_rotation(wMc_star.linear().transpose() * wMc.linear()).norm() * 180.0 / M_PI;
-  if (!plant.joint_names().empty()) {  // the arm's events (docs/outputs.md)
+  if (!result.joints.empty()) {  // the arm's events (docs/outputs.md)
     sum.extra["arm_sigma_min"] = std::isfinite(arm_sigma_min) ? arm_sigma_min : kNaN;
     sum.extra["arm_damped_iterations"] = static_cast<double>(arm_damped_iterations);
     sum.extra["arm_joint_limit_stops"] = static_cast<double>(arm_limit_stops);
@@ -246,7 +246,7 @@ bool Simulation::Impl::iterate() {
   // The arm: q at the iteration's start, the joint velocities it is commanded
   // over the period, the smallest singular value of its Jacobian.
   const Eigen::VectorXd command = plant.command_for(v);
-  if (!plant.joint_names().empty()) {
+  if (!result.joints.empty()) {  // an arm (make_log named its joints)
     const Eigen::VectorXd q = plant.joint_positions();
     for (Eigen::Index i = 0; i < q.size(); ++i) row[c++] = q(i);
     for (Eigen::Index i = 0; i < command.size(); ++i) row[c++] = command(i);

@@ -368,14 +368,13 @@ void World::step(double dt) {
   // their link frames then follow the joints Bullet reached. Every other body
   // is kinematic (scripted or static): Bullet only needs its bounding volumes
   // refreshed for ray casts.
-  bool dynamic = false;
-  for (const auto& arm : bullet_->arms) dynamic = dynamic || arm.body != nullptr;
-  if (dynamic) {
+  const auto& arms = bullet_->arms;
+  if (std::any_of(arms.begin(), arms.end(), [](const DynamicArm& a) { return a.body != nullptr; })) {
     const double h = model_.physics_step();
     const long substeps = std::max(1L, std::lround(dt / h));
-    for (long k = 0; k < substeps; ++k) bullet_->world.stepSimulation(h, 0, h);
-    for (int r = 0; r < robot_count(); ++r)
-      if (bullet_->arms[static_cast<std::size_t>(r)].body) move_links(r, bullet_->arms[static_cast<std::size_t>(r)].body->positions());
+    for (long k = 0; k < substeps; ++k) bullet_->world.stepSimulation(h, 0, h);  // refreshes every AABB too
+    for (std::size_t r = 0; r < arms.size(); ++r)
+      if (arms[r].body) move_links(static_cast<int>(r), arms[r].body->positions());
     moved = false;  // move_links updated the dependents
   }
   if (moved) {
