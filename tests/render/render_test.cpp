@@ -10,9 +10,19 @@
 #include <optional>
 #include <thread>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
 #include "servosim/math/se3.hpp"
+#include "servosim/render/distortion.hpp"
 #include "servosim/render/projection.hpp"
 #include "servosim/render/renderer.hpp"
+#include "servosim/render/texture.hpp"
 
 namespace servosim::render {
 namespace {
@@ -409,6 +419,301 @@ TEST_F(RenderTest, RefusesWhatItCannotDraw) {
   EXPECT_THROW(renderer_->render(mesh, camera, frame), RenderError);
   camera.near = 0.0;
   EXPECT_THROW(renderer_->render(DrawList{}, camera, frame), RenderError);
+}
+
+
+// ---- lens distortion ----------------------------------------------------------
+
+// The distorted image of a point: u = cx + fx x_d, x_d = distort(X/Z, Y/Z).
+Eigen::Vector2d project_distorted(const PinholeCamera& c, const Vector3& cP) {
+  const Eigen::Vector2d x_d = distort(Eigen::Vector2d(cP.x() / cP.z(), cP.y() / cP.z()), c.distortion);
+  return {c.cx + c.fx * x_d.x(), c.cy + c.fy * x_d.y()};
+}
+
+// Dots out to the image's corners (~0.42 of the normalized field), where a
+// barrel lens moves them by ~10 px, on a white sheet wider than the view.
+DotTarget wide_dot_target(const PinholeCamera& camera, double Z) {
+  DotTarget t;
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+           {0.33, 0.24}, {-0.31, 0.22}, {0.30, -0.25}, {-0.34, -0.23}, {0.02, -0.01}, {0.15, 0.06}, {-0.12, 0.17}})
+    t.cP.emplace_back(x * Z, y * Z, Z);
+  const double X = 0.6 * Z, Y = 0.45 * Z;
+  t.scene.objects.push_back(
+      {Polygon{{{-X, -Y, Z}, {X, -Y, Z}, {X, Y, Z}, {-X, Y, Z}}}, camera.wMc, Vector3::Ones(), kSheet});
+  for (std::size_t k = 0; k < t.cP.size(); ++k)
+    t.scene.objects.push_back(
+        {Disc{t.cP[k], -Vector3::UnitZ(), 0.01}, camera.wMc, Vector3::Zero(), static_cast<std::uint32_t>(k + 1)});
+  return t;
+}
+
+PinholeCamera distorted_camera(const Distortion& k) {
+  PinholeCamera c = camera_640x480();
+  c.cx = 316.4;  // off-centre: the canvas's principal point is shifted, its sub-pixel phase kept
+  c.cy = 243.7;
+  c.distortion = k;
+  return c;
+}
+
+// Each dot's darkness-weighted centroid (as expect_dots_at_projection) is
+// where Brown's model puts its centre, u = cx + fx x_d: the canvas, its
+// resampling and the map agree with distort() to a small fraction of a pixel.
+TEST_F(RenderTest, DistortedDotCentroidsAreWhereBrownsModelPutsThem) {
+  for (const Distortion& k : {Distortion{-0.2, 0.05, 1e-3, -5e-4, 0.0}, Distortion{0.15, -0.02, -8e-4, 6e-4, 0.01}}) {
+    const PinholeCamera camera = distorted_camera(k);
+    const DotTarget target = wide_dot_target(camera, 0.8);
+    const Frame frame = render(target.scene, camera);
+    ASSERT_EQ(frame.colour.width, 640);
+    ASSERT_EQ(frame.colour.height, 480);
+    const double sheet = frame.colour.at(250, 330, 0);  // between the dots
+    ASSERT_GT(sheet, 100.0);
+    double worst = 0.0;
+    for (std::size_t d = 0; d < target.cP.size(); ++d) {
+      const Eigen::Vector2d p = project_distorted(camera, target.cP[d]);
+      const Eigen::Vector2d pinhole = project(camera, target.cP[d]);
+      const int r = 16;  // the dot's ~10 px radius and its anti-aliased edge
+      Eigen::Vector2d grey = Eigen::Vector2d::Zero();
+      double mass = 0.0;
+      for (int v = static_cast<int>(p.y()) - r; v <= static_cast<int>(p.y()) + r; ++v) {
+        for (int u = static_cast<int>(p.x()) - r; u <= static_cast<int>(p.x()) + r; ++u) {
+          const double w = std::clamp((sheet - frame.colour.at(u, v, 0)) / sheet, 0.0, 1.0);
+          grey += w * Eigen::Vector2d(u, v);
+          mass += w;
+        }
+      }
+      ASSERT_GT(mass, 100.0) << "dot " << d + 1 << " not drawn near " << p.transpose();
+      grey /= mass;
+      worst = std::max(worst, (grey - p).norm());
+      EXPECT_NEAR(grey.x(), p.x(), 0.15) << "dot " << d + 1 << " (pinhole " << pinhole.transpose() << ")";
+      EXPECT_NEAR(grey.y(), p.y(), 0.15) << "dot " << d + 1 << " (pinhole " << pinhole.transpose() << ")";
+      EXPECT_EQ(frame.segmentation.at(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))),
+                d + 1);
+    }
+    std::printf("distortion k1 = %g: worst dot centroid error %.4f px\n", k[0], worst);
+    RecordProperty("worst_centroid_error_px_k1_" + std::to_string(k[0]), std::to_string(worst));
+  }
+}
+
+// Depth is the Z of the point the pixel's undistorted ray meets, and the
+// segmentation covers what that ray hits.
+TEST_F(RenderTest, DistortedDepthIsTheZOfTheUndistortedRay) {
+  const PinholeCamera camera = distorted_camera({-0.2, 0.05, 1e-3, -5e-4, 0.0});
+  const Vector3 n = Eigen::AngleAxisd(30.0 * M_PI / 180.0, Vector3(0.6, 0.8, 0.0)) * Vector3::UnitZ();
+  const Vector3 centre(0.01, -0.02, 0.9);
+  const Vector3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  const double s = 0.3;
+  DrawList tilted;
+  tilted.objects.push_back({Polygon{{centre - s * e1 - s * e2, centre + s * e1 - s * e2, centre + s * e1 + s * e2,
+                                     centre - s * e1 + s * e2}},
+                            camera.wMc, Vector3::Ones(), kSheet});
+  const Frame f = render(tilted, camera);
+  int checked = 0;
+  double worst = 0.0;
+  for (int j = 0; j < camera.height; j += 5) {
+    for (int i = 0; i < camera.width; i += 5) {
+      if (f.segmentation.at(i, j) != kSheet) continue;
+      const Eigen::Vector2d x =
+          undistort(Eigen::Vector2d((i - camera.cx) / camera.fx, (j - camera.cy) / camera.fy), camera.distortion);
+      const double Z = n.dot(centre) / n.dot(Vector3(x.x(), x.y(), 1.0));
+      worst = std::max(worst, std::abs(f.depth.at(i, j) - Z));
+      EXPECT_NEAR(f.depth.at(i, j), Z, 1e-3) << i << ", " << j;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 3000);
+  std::printf("distorted depth: worst |Z - Z_ray| %.2e m over %d pixels\n", worst, checked);
+}
+
+// No distortion, no change: the pinhole path, bit for bit, also after the
+// same renderer drew a distorted camera (its canvas, other framebuffers).
+TEST_F(RenderTest, ZeroDistortionGivesTheSameBytesAsBefore) {
+  const PinholeCamera camera = camera_640x480();
+  const DotTarget target = dot_target(camera, 0.8);
+  const Frame before = render(target.scene, camera);
+  PinholeCamera distorted = camera;
+  distorted.distortion = {-0.2, 0.05, 1e-3, -5e-4, 0.0};
+  const Frame lens = render(target.scene, distorted);
+  EXPECT_NE(lens.colour.pixels, before.colour.pixels);
+  const Frame after = render(target.scene, camera);
+  Frame fresh;
+  make_egl_renderer()->render(target.scene, camera, fresh);
+  for (const Frame* f : {&after, static_cast<const Frame*>(&fresh)}) {
+    EXPECT_EQ(f->colour.pixels, before.colour.pixels);
+    EXPECT_EQ(f->depth.pixels, before.depth.pixels);
+    EXPECT_EQ(f->segmentation.pixels, before.segmentation.pixels);
+  }
+  // And a distorted camera again: its cached map gives the same frame.
+  EXPECT_EQ(render(target.scene, distorted).colour.pixels, lens.colour.pixels);
+}
+
+TEST_F(RenderTest, RefusesANonFiniteDistortion) {
+  PinholeCamera camera = camera_640x480();
+  camera.distortion[1] = std::numeric_limits<double>::quiet_NaN();
+  Frame frame;
+  EXPECT_THROW(renderer_->render(DrawList{}, camera, frame), RenderError);
+}
+
+// ---- textures -------------------------------------------------------------------
+
+// A scratch PNG written with OpenCV (which stores BGR); removed on destruction.
+class PngFile {
+ public:
+  PngFile(const std::string& name, const cv::Mat& bgr)
+      : path_((std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name)).string()) {
+    cv::imwrite(path_, bgr);
+  }
+  ~PngFile() { std::remove(path_.c_str()); }
+  PngFile(const PngFile&) = delete;
+  PngFile& operator=(const PngFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// 2 x 2 texels, RGB: top left, top right; bottom left, bottom right.
+const std::uint8_t kChecker[2][2][3] = {{{200, 30, 30}, {30, 180, 40}}, {{20, 40, 210}, {220, 210, 40}}};
+
+cv::Mat checker_bgr() {
+  cv::Mat m(2, 2, CV_8UC3);
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i)
+      m.at<cv::Vec3b>(j, i) = cv::Vec3b(kChecker[j][i][2], kChecker[j][i][1], kChecker[j][i][0]);
+  return m;
+}
+
+TEST(Texture, LoadsAPngAsRgbRowZeroTop) {
+  const PngFile png("checker.png", checker_bgr());
+  const auto t = load_texture(png.path(), 0.25);
+  ASSERT_EQ(t->width, 2);
+  ASSERT_EQ(t->height, 2);
+  EXPECT_EQ(t->size, 0.25);
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i)
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(t->rgb[static_cast<std::size_t>((j * 2 + i) * 3 + c)], kChecker[j][i][c]);
+}
+
+TEST(Texture, RefusesWhatIsNotAnImage) {
+  const std::string text = (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_not.png")).string();
+  std::ofstream(text) << "not an image\n";
+  for (const auto& [path, words] : {std::make_pair(text, std::string("not an image PNG/JPEG could decode")),
+                                    std::make_pair(text + ".missing", std::string("no such file"))}) {
+    try {
+      load_texture(path, 0.0);
+      ADD_FAILURE() << path << " was read";
+    } catch (const RenderError& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot read texture '" + path + "': " + words), std::string::npos)
+          << e.what();
+    }
+  }
+  std::remove(text.c_str());
+}
+
+// A textured object lit along the view: the point oP (object frame) shows
+// the texel the mapping puts there times Lambert, ambient 0.2 + 0.8 cos of
+// its normal oN to the view. Within 3 of 255: the nearest pixel centre is up
+// to 0.7 px from the texel's centre, where bilinear filtering mixes in ~1%
+// of the neighbour (160 levels away on the checker).
+void expect_texel(const Frame& frame, const PinholeCamera& camera, const Pose& cMo, const Vector3& oP, int row,
+                  int column, const Vector3& oN = Vector3::UnitZ()) {
+  const Eigen::Vector2d p = project(camera, cMo * oP);
+  const int u = static_cast<int>(std::lround(p.x())), v = static_cast<int>(std::lround(p.y()));
+  const double lambert = 0.2 + 0.8 * std::abs((cMo.linear() * oN).z());
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(frame.colour.at(u, v, c), lambert * kChecker[row][column][c], 3.0)
+        << "at " << oP.transpose() << ", channel " << c << ": texel (" << row << ", " << column << ") of the checker";
+}
+
+// The object frame facing the camera, upright: o's x the camera's x, o's y up
+// (the camera's -y), o's z towards the camera.
+Pose facing(const Vector3& centre) {
+  return Pose(Eigen::Translation3d(centre) * Eigen::AngleAxisd(M_PI, Vector3::UnitX()));
+}
+
+TEST_F(RenderTest, TexturedPlaneShowsTheTexelsWhereTheMappingPutsThem) {
+  const PinholeCamera camera = camera_640x480();
+  const PngFile png("plane.png", checker_bgr());
+  const Pose cMo = facing(Vector3(0.02, -0.01, 0.8));
+  DrawList scene;
+  scene.light.direction = camera.wMc.linear() * Vector3::UnitZ();  // along the view: Lambert = 1
+  scene.objects.push_back({Plane{0.1}, camera.wMc * cMo, Vector3(0.3, 0.3, 0.3), 21, load_texture(png.path(), 0.0)});
+  const Frame whole = render(scene, camera);
+  // One copy over the quad (size 0): the quadrants' centres.
+  for (const auto& [x, y, row, column] : {std::tuple{-0.05, 0.05, 0, 0}, std::tuple{0.05, 0.05, 0, 1},
+                                          std::tuple{-0.05, -0.05, 1, 0}, std::tuple{0.05, -0.05, 1, 1}})
+    expect_texel(whole, camera, cMo, Vector3(x, y, 0.0), row, column);
+  EXPECT_EQ(whole.segmentation.at(320, 240), 21u);
+
+  // Tiled every 4 cm, a copy centred on o: the texel centres sit at +-1 cm, repeated every 4 cm.
+  scene.objects[0].texture = load_texture(png.path(), 0.04);
+  const Frame tiled = render(scene, camera);
+  for (const auto& [x, y, row, column] :
+       {std::tuple{-0.01, 0.01, 0, 0}, std::tuple{0.01, 0.01, 0, 1}, std::tuple{-0.01, -0.01, 1, 0},
+        std::tuple{0.01, -0.01, 1, 1}, std::tuple{0.05, 0.01, 0, 1}, std::tuple{-0.05, -0.03, 0, 0},
+        std::tuple{0.03, -0.05, 1, 0}, std::tuple{-0.07, 0.07, 1, 1}})
+    expect_texel(tiled, camera, cMo, Vector3(x, y, 0.0), row, column);
+
+  // The same scene untextured: the plain colour.
+  scene.objects[0].texture = nullptr;
+  const Frame plain = render(scene, camera);
+  EXPECT_NEAR(plain.colour.at(320, 240, 0), 255.0 * 0.3, 1.0);
+}
+
+TEST_F(RenderTest, TexturedBoxFaceShowsTheWholeImageUpright) {
+  const PinholeCamera camera = camera_640x480();
+  const PngFile png("box.png", checker_bgr());
+  // The +z face towards the camera, upright with +y up.
+  const Pose cMo = facing(Vector3(-0.01, 0.02, 0.8));
+  DrawList scene;
+  scene.light.direction = camera.wMc.linear() * Vector3::UnitZ();
+  scene.objects.push_back(
+      {Box{Vector3(0.16, 0.12, 0.1)}, camera.wMc * cMo, Vector3::Ones(), 22, load_texture(png.path(), 0.0)});
+  const Frame frame = render(scene, camera);
+  for (const auto& [x, y, row, column] : {std::tuple{-0.04, 0.03, 0, 0}, std::tuple{0.04, 0.03, 0, 1},
+                                          std::tuple{-0.04, -0.03, 1, 0}, std::tuple{0.04, -0.03, 1, 1}})
+    expect_texel(frame, camera, cMo, Vector3(x, y, 0.05), row, column);
+}
+
+// A sphere's texture is equirectangular, a cylinder's wrapped around: seen
+// from +x (longitude 0, where the image's left and right edges meet), the
+// texels of a 4 x 2 image (the checker's columns as its first and last) at
+// longitudes +45 deg (column 0) and -45 deg (column 3), the top row above.
+TEST_F(RenderTest, TexturedSphereAndCylinderWrapTheImage) {
+  const PinholeCamera camera = camera_640x480();
+  cv::Mat wide(2, 4, CV_8UC3, cv::Scalar(128, 128, 128));
+  checker_bgr().col(0).copyTo(wide.col(0));
+  checker_bgr().col(1).copyTo(wide.col(3));
+  const PngFile png("round.png", wide);
+  const auto texture = load_texture(png.path(), 0.0);
+  // o's +x towards the camera, o's z up (the camera's -y).
+  Matrix3 cRo;
+  cRo.col(0) = -Vector3::UnitZ();
+  cRo.col(2) = -Vector3::UnitY();
+  cRo.col(1) = cRo.col(2).cross(cRo.col(0));
+  Pose cMo = Pose::Identity();
+  cMo.linear() = cRo;
+  cMo.translation() = Vector3(0.0, 0.0, 0.8);
+  DrawList scene;
+  scene.light.direction = camera.wMc.linear() * Vector3::UnitZ();
+  for (const Geometry& shape : {Geometry{Sphere{0.1}}, Geometry{Cylinder{0.1, 0.2}}}) {
+    scene.objects = {{shape, camera.wMc * cMo, Vector3::Ones(), 23, texture}};
+    const Frame frame = render(scene, camera);
+    // The texel centres: u = 1/8 and 7/8, v = 1/4 (colatitude 45 deg, z = h/2) and 3/4.
+    const double r = 0.1, a = M_PI / 4;
+    const double up = std::holds_alternative<Sphere>(shape) ? M_PI / 4 : 0.05;  // sphere: from the equator, in rad
+    for (const auto& [longitude, high, row, column] : {std::tuple{a, true, 0, 0}, std::tuple{-a, true, 0, 1},
+                                                       std::tuple{a, false, 1, 0}, std::tuple{-a, false, 1, 1}}) {
+      Vector3 oP, oN;
+      if (std::holds_alternative<Sphere>(shape)) {
+        const double theta = M_PI / 2 + (high ? -up : up);
+        oN = Vector3(std::sin(theta) * std::cos(longitude), std::sin(theta) * std::sin(longitude), std::cos(theta));
+        oP = r * oN;
+      } else {
+        oN = Vector3(std::cos(longitude), std::sin(longitude), 0.0);
+        oP = Vector3(r * std::cos(longitude), r * std::sin(longitude), high ? up : -up);
+      }
+      expect_texel(frame, camera, cMo, oP, row, column, oN);
+    }
+  }
 }
 
 }  // namespace

@@ -29,7 +29,9 @@ double linear_depth(double d, double near, double far) {
 void check_camera(const PinholeCamera& c) {
   const bool finite = std::isfinite(c.fx) && std::isfinite(c.fy) && std::isfinite(c.cx) && std::isfinite(c.cy) &&
                       std::isfinite(c.near) && std::isfinite(c.far) && c.wMc.matrix().allFinite();
-  if (!finite) throw RenderError("camera: intrinsics, near, far and pose must be finite");
+  bool finite_distortion = true;
+  for (const double k : c.distortion) finite_distortion &= std::isfinite(k);
+  if (!finite || !finite_distortion) throw RenderError("camera: intrinsics, distortion, near, far and pose must be finite");
   if (!(c.fx > 0.0 && c.fy > 0.0)) throw RenderError("camera: fx and fy must be positive");
   if (c.width <= 0 || c.height <= 0)
     throw RenderError("camera: the image must be at least 1 x 1, not " + std::to_string(c.width) + " x " +

@@ -20,30 +20,39 @@ constexpr int kRoundSides = 128;
   throw RenderError("object id " + std::to_string(object.id) + ": " + what);
 }
 
+using Uv = Eigen::Vector2d;
+
 // Writes triangles given in the object frame, moved to the camera frame.
 class Emitter {
  public:
   Emitter(const Object& object, const Pose& cMo, std::vector<Vertex>& out) : object_(object), cMo_(cMo), out_(out) {}
 
   void triangle(const Vector3& a, const Vector3& b, const Vector3& c, const Vector3& na, const Vector3& nb,
-                const Vector3& nc) {
-    vertex(a, na);
-    vertex(b, nb);
-    vertex(c, nc);
+                const Vector3& nc, const Uv& ta = Uv::Zero(), const Uv& tb = Uv::Zero(), const Uv& tc = Uv::Zero()) {
+    vertex(a, na, ta);
+    vertex(b, nb, tb);
+    vertex(c, nc, tc);
   }
   void triangle(const Vector3& a, const Vector3& b, const Vector3& c, const Vector3& n) { triangle(a, b, c, n, n, n); }
+  // Flat, its texture coordinates a function of the object-frame position.
+  template <typename UvOf>
+  void triangle(const Vector3& a, const Vector3& b, const Vector3& c, const Vector3& n, const UvOf& uv_of) {
+    triangle(a, b, c, n, n, n, uv_of(a), uv_of(b), uv_of(c));
+  }
   // Flat shaded, its normal from its corners; a degenerate one covers no pixel and is left out.
   void flat_triangle(const Vector3& a, const Vector3& b, const Vector3& c) {
     const Vector3 n = (b - a).cross(c - a);
     if (n.norm() > 0.0) triangle(a, b, c, n.normalized());
   }
-  void quad(const Vector3& a, const Vector3& b, const Vector3& c, const Vector3& d, const Vector3& n) {
-    triangle(a, b, c, n);
-    triangle(a, c, d, n);
+  template <typename UvOf>
+  void quad(const Vector3& a, const Vector3& b, const Vector3& c, const Vector3& d, const Vector3& n,
+            const UvOf& uv_of) {
+    triangle(a, b, c, n, uv_of);
+    triangle(a, c, d, n, uv_of);
   }
 
  private:
-  void vertex(const Vector3& p_o, const Vector3& n_o) {
+  void vertex(const Vector3& p_o, const Vector3& n_o, const Uv& uv) {
     const Vector3 p = cMo_ * p_o;
     const Vector3 n = cMo_.linear() * n_o;
     Vertex v{};
@@ -52,6 +61,8 @@ class Emitter {
       v.normal[k] = static_cast<float>(n[k]);
       v.colour[k] = static_cast<float>(object_.colour[k]);
     }
+    v.uv[0] = static_cast<float>(uv.x());
+    v.uv[1] = static_cast<float>(uv.y());
     v.id = object_.id;
     out_.push_back(v);
   }
@@ -67,7 +78,14 @@ void plane_basis(const Vector3& n, Vector3& e1, Vector3& e2) {
   e2 = n.cross(e1);
 }
 
-void emit(const Box& box, Emitter& out) {
+// Metres one copy of the texture spans; `whole` when it spans the face.
+double texture_span(const Object& object, double whole) {
+  return object.texture != nullptr && object.texture->size > 0.0 ? object.texture->size : whole;
+}
+
+// Each face upright as seen from outside: up +z on the side faces, +y on the
+// top and bottom, right = up x n; a copy centred on the face.
+void emit(const Box& box, Emitter& out, const Object& object) {
   const Vector3 h = 0.5 * box.size;
   for (int a = 0; a < 3; ++a) {
     const int b = (a + 1) % 3, c = (a + 2) % 3;
@@ -77,7 +95,14 @@ void emit(const Box& box, Emitter& out) {
       eb[b] = h[b];
       ec[c] = h[c];
       const Vector3 centre = s * h[a] * Vector3::Unit(a);
-      out.quad(centre - eb - ec, centre + eb - ec, centre + eb + ec, centre - eb + ec, n);
+      const Vector3 up = a == 2 ? Vector3::UnitY() : Vector3::UnitZ();
+      const Vector3 right = up.cross(n);
+      const double span_right = texture_span(object, right.cwiseAbs().dot(box.size));
+      const double span_up = texture_span(object, up.cwiseAbs().dot(box.size));
+      const auto uv_of = [&](const Vector3& p) {
+        return Uv((p - centre).dot(right) / span_right + 0.5, 0.5 - (p - centre).dot(up) / span_up);
+      };
+      out.quad(centre - eb - ec, centre + eb - ec, centre + eb + ec, centre - eb + ec, n, uv_of);
     }
   }
 }
@@ -92,8 +117,13 @@ void emit(const Sphere& sphere, Emitter& out) {
   for (int i = 0; i < kSphereStacks; ++i) {
     for (int j = 0; j < kSphereSlices; ++j) {
       const Vector3 a = unit(i, j), b = unit(i + 1, j), c = unit(i + 1, j + 1), d = unit(i, j + 1);
-      if (i + 1 < kSphereStacks) out.triangle(r * a, r * b, r * c, a, b, c);  // the other is degenerate at a pole
-      if (i > 0) out.triangle(r * a, r * c, r * d, a, c, d);
+      // Equirectangular: u the longitude, v the colatitude.
+      const Uv ta(double(j) / kSphereSlices, double(i) / kSphereStacks);
+      const Uv tb(double(j) / kSphereSlices, double(i + 1) / kSphereStacks);
+      const Uv tc(double(j + 1) / kSphereSlices, double(i + 1) / kSphereStacks);
+      const Uv td(double(j + 1) / kSphereSlices, double(i) / kSphereStacks);
+      if (i + 1 < kSphereStacks) out.triangle(r * a, r * b, r * c, a, b, c, ta, tb, tc);  // the other is degenerate at a pole
+      if (i > 0) out.triangle(r * a, r * c, r * d, a, c, d, ta, tc, td);
     }
   }
 }
@@ -105,16 +135,22 @@ void emit(const Cylinder& cylinder, Emitter& out) {
     const Vector3 n0(std::cos(p0), std::sin(p0), 0.0), n1(std::cos(p1), std::sin(p1), 0.0);
     const Vector3 lo0 = r * n0 - h * Vector3::UnitZ(), lo1 = r * n1 - h * Vector3::UnitZ();
     const Vector3 hi0 = r * n0 + h * Vector3::UnitZ(), hi1 = r * n1 + h * Vector3::UnitZ();
-    out.triangle(lo0, lo1, hi1, n0, n1, n1);
-    out.triangle(lo0, hi1, hi0, n0, n1, n0);
-    out.triangle(-h * Vector3::UnitZ(), lo1, lo0, -Vector3::UnitZ());
-    out.triangle(h * Vector3::UnitZ(), hi0, hi1, Vector3::UnitZ());
+    // Wrapped around: u the angle, v from the top down; the caps show the image's inscribed disc.
+    const double s0 = double(j) / kRoundSides, s1 = double(j + 1) / kRoundSides;
+    out.triangle(lo0, lo1, hi1, n0, n1, n1, Uv(s0, 1.0), Uv(s1, 1.0), Uv(s1, 0.0));
+    out.triangle(lo0, hi1, hi0, n0, n1, n0, Uv(s0, 1.0), Uv(s1, 0.0), Uv(s0, 0.0));
+    const auto cap = [&](const Vector3& p) { return Uv(0.5 + p.x() / (2.0 * r), 0.5 - p.y() / (2.0 * r)); };
+    out.triangle(-h * Vector3::UnitZ(), lo1, lo0, -Vector3::UnitZ(), cap);
+    out.triangle(h * Vector3::UnitZ(), hi0, hi1, Vector3::UnitZ(), cap);
   }
 }
 
-void emit(const Plane& plane, Emitter& out) {
+// Columns along +x, rows down along -y: upright seen from +z; a copy centred on o.
+void emit(const Plane& plane, Emitter& out, const Object& object) {
   const double s = plane.half_size;
-  out.quad(Vector3(-s, -s, 0), Vector3(s, -s, 0), Vector3(s, s, 0), Vector3(-s, s, 0), Vector3::UnitZ());
+  const double span = texture_span(object, 2.0 * s);
+  const auto uv_of = [&](const Vector3& p) { return Uv(p.x() / span + 0.5, 0.5 - p.y() / span); };
+  out.quad(Vector3(-s, -s, 0), Vector3(s, -s, 0), Vector3(s, s, 0), Vector3(-s, s, 0), Vector3::UnitZ(), uv_of);
 }
 
 void emit(const TriangleMesh& mesh, Emitter& out, const Object& object) {
@@ -205,15 +241,35 @@ bool is_decal(const Geometry& geometry) {
   return std::holds_alternative<Disc>(geometry) || std::holds_alternative<Polygon>(geometry);
 }
 
+bool is_textured(const Object& object) {
+  return object.texture != nullptr && !is_decal(object.geometry) &&
+         !std::holds_alternative<TriangleMesh>(object.geometry);
+}
+
+TextureWrap texture_wrap(const Object& object) {
+  if (std::holds_alternative<Sphere>(object.geometry) || std::holds_alternative<Cylinder>(object.geometry))
+    return {true, false};
+  const bool tiled = object.texture != nullptr && object.texture->size > 0.0;
+  return {tiled, tiled};
+}
+
 void append_triangles(const Object& object, const Pose& cMo, std::vector<Vertex>& out) {
+  if (is_textured(object)) {
+    const Texture& t = *object.texture;
+    if (t.width <= 0 || t.height <= 0 ||
+        t.rgb.size() != static_cast<std::size_t>(t.width) * static_cast<std::size_t>(t.height) * 3)
+      bad_shape(object, "its texture needs width x height x 3 bytes of RGB (" + std::to_string(t.width) + " x " +
+                            std::to_string(t.height) + ", " + std::to_string(t.rgb.size()) + " bytes)");
+    if (!(std::isfinite(t.size) && t.size >= 0.0)) bad_shape(object, "its texture's size must be finite and >= 0 m");
+  }
   Emitter emitter(object, cMo, out);
   std::visit(
       [&](const auto& shape) {
         using T = std::decay_t<decltype(shape)>;
-        if constexpr (std::is_same_v<T, TriangleMesh> || std::is_same_v<T, Disc> || std::is_same_v<T, Polygon>)
-          emit(shape, emitter, object);
-        else
+        if constexpr (std::is_same_v<T, Sphere> || std::is_same_v<T, Cylinder>)
           emit(shape, emitter);
+        else
+          emit(shape, emitter, object);
       },
       object.geometry);
 }

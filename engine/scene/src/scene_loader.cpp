@@ -207,8 +207,53 @@ Shape read_shape(const YamlNode& node, const std::string& path) {
   return shape;
 }
 
+// An RGB colour, each component in [0, 1].
+Vector3 read_colour(const YamlNode& node, const std::string& path) {
+  const Vector3 colour = read_vector3(node, path);
+  for (std::size_t i = 0; i < 3; ++i) read_number_in(node.items[i], index_path(path, i), 0.0, 1.0, "");
+  return colour;
+}
+
+// colour, or a texture (an image file, checked here, decoded by the
+// renderer) on a shape that takes one, and texture_size on a plane or a box.
+void read_appearance(Body& body, const MapView& map) {
+  const YamlEntry* colour = map.entry("colour");
+  const YamlEntry* texture = map.entry("texture");
+  const YamlEntry* size = map.entry("texture_size");
+  if (colour != nullptr && texture != nullptr) {
+    const YamlEntry* second = colour > texture ? colour : texture;  // later in file order
+    fail(second->key_mark, map.path_of(second->key),
+         "expected one of 'colour' or 'texture' (the image's pixels are the surface's colour), got both");
+  }
+  if (colour != nullptr) {
+    if (body.shape.type == Shape::Type::None)
+      fail(colour->key_mark, map.path_of("colour"), "a body with no shape is not drawn: it takes no 'colour'");
+    body.colour = read_colour(colour->value, map.path_of("colour"));
+  }
+  if (texture != nullptr) {
+    const Shape::Type type = body.shape.type;
+    if (type == Shape::Type::None || type == Shape::Type::Mesh)
+      fail(texture->key_mark, map.path_of("texture"),
+           std::string("expected a texture on a plane, box, sphere or cylinder, got one on ") +
+               (type == Shape::Type::None ? "a body with no shape" : "a mesh (meshes are drawn untextured)"));
+    body.texture = read_file_name(texture->value, map.path_of("texture"), limits::kMaxTextureFileBytes,
+                                  "texture file");
+    body.texture_mark = texture->value.mark;
+  }
+  if (size != nullptr) {
+    if (texture == nullptr)
+      fail(size->key_mark, map.path_of("texture_size"), "'texture_size' needs a 'texture' on the same body");
+    const Shape::Type type = body.shape.type;
+    if (type != Shape::Type::Plane && type != Shape::Type::Box)
+      fail(size->key_mark, map.path_of("texture_size"),
+           "expected 'texture_size' on a plane or a box (a sphere's or a cylinder's texture is wrapped around it "
+           "once)");
+    body.texture_size = read_number_in(size->value, map.path_of("texture_size"), 0.0, limits::kMaxLength, "m");
+  }
+}
+
 Body read_body(const YamlNode& node, const std::string& path) {
-  const MapView map(node, path, {"name", "pose", "shape", "motion"});
+  const MapView map(node, path, {"name", "pose", "shape", "motion", "colour", "texture", "texture_size"});
   Body body;
   body.mark = node.mark;
   const YamlNode& name = map.require("name");
@@ -223,6 +268,7 @@ Body read_body(const YamlNode& node, const std::string& path) {
     if (const YamlNode* w = m.find("angular"))
       body.angular_velocity = read_vector3_in(*w, m.path_of("angular"), limits::kMaxAngularSpeed, "rad/s");
   }
+  read_appearance(body, map);
   return body;
 }
 
@@ -296,7 +342,7 @@ Robot read_robot(const YamlNode& node, const std::string& path) {
 
 Target read_target(const YamlNode& node, const std::string& path, const std::vector<std::string>& bodies,
                    const std::vector<Robot>& robots) {
-  const MapView map(node, path, {"name", "body", "points", "segments", "polygon", "sphere"});
+  const MapView map(node, path, {"name", "body", "points", "segments", "polygon", "sphere", "appearance"});
   Target target;
   target.mark = node.mark;
   target.name = read_name(map.require("name"), map.path_of("name"));
@@ -304,10 +350,17 @@ Target read_target(const YamlNode& node, const std::string& path, const std::vec
   target.body = read_name(body, map.path_of("body"));
   target.body_mark = body.mark;
   require_frame(target.body, bodies, robots, body, map.path_of("body"), "body");
+  if (const YamlNode* appearance = map.find("appearance")) {
+    const MapView a(*appearance, map.path_of("appearance"), {"colour", "dot_radius", "strip_width"});
+    if (const YamlNode* v = a.find("colour")) target.appearance.colour = read_colour(*v, a.path_of("colour"));
+    if (const YamlNode* v = a.find("dot_radius")) target.appearance.dot_radius = read_length(*v, a.path_of("dot_radius"));
+    if (const YamlNode* v = a.find("strip_width"))
+      target.appearance.strip_width = read_length(*v, a.path_of("strip_width"));
+  }
 
   const YamlEntry* geometry = nullptr;
   for (const YamlEntry& entry : node.entries) {
-    if (entry.key == "name" || entry.key == "body") continue;
+    if (entry.key == "name" || entry.key == "body" || entry.key == "appearance") continue;
     if (geometry != nullptr)
       fail(entry.key_mark, map.path_of(entry.key),
            "a target takes exactly one geometry key, and '" + geometry->key + "' is already given");
@@ -360,7 +413,7 @@ constexpr long kMaxImageSide = 65536;
 
 // `defaults` given: keys may be left out and take its values (model_intrinsics).
 CameraIntrinsics read_intrinsics(const YamlNode& node, const std::string& path, const CameraIntrinsics* defaults) {
-  const MapView map(node, path, {"fx", "fy", "cx", "cy", "width", "height"});
+  const MapView map(node, path, {"fx", "fy", "cx", "cy", "width", "height", "distortion"});
   CameraIntrinsics k = defaults != nullptr ? *defaults : CameraIntrinsics{};
   const auto value = [&](const std::string& key) -> const YamlNode* {
     return defaults != nullptr ? map.find(key) : &map.require(key);
@@ -377,7 +430,31 @@ CameraIntrinsics read_intrinsics(const YamlNode& node, const std::string& path, 
   if (const YamlNode* v = value("cy")) k.cy = principal(*v, "cy");
   if (const YamlNode* v = value("width")) k.width = static_cast<int>(read_integer(*v, map.path_of("width"), 1, kMaxImageSide));
   if (const YamlNode* v = value("height")) k.height = static_cast<int>(read_integer(*v, map.path_of("height"), 1, kMaxImageSide));
+  if (const YamlNode* v = map.find("distortion")) {
+    const std::string dpath = map.path_of("distortion");
+    const std::string expected = "a list [k1, k2], [k1, k2, p1, p2] or [k1, k2, p1, p2, k3] (Brown's model, OpenCV's order)";
+    const auto& items = read_list(*v, dpath, expected);
+    if (items.size() != 2 && items.size() != 4 && items.size() != 5)
+      fail(v->mark, dpath, "expected " + expected + ", got " + std::to_string(items.size()) + " numbers");
+    k.distortion = {};  // the ones left out are 0
+    for (std::size_t i = 0; i < items.size(); ++i)
+      k.distortion[i] = read_number_in(items[i], index_path(dpath, i), -limits::kMaxDistortion,
+                                       limits::kMaxDistortion, "");
+  }
   return k;
+}
+
+// near and far (m), each optional, 0 < near < far.
+void read_clip(Camera& camera, const MapView& map) {
+  const YamlEntry* near = map.entry("near");
+  const YamlEntry* far = map.entry("far");
+  if (near != nullptr) camera.near = read_length(near->value, map.path_of("near"));
+  if (far != nullptr) camera.far = read_length(far->value, map.path_of("far"));
+  if (camera.near < camera.far) return;
+  const YamlEntry& where = far != nullptr ? *far : *near;  // one was given: the defaults are in order
+  fail(where.value.mark, map.path_of(where.key),
+       "expected near < far, got near = " + format_number(camera.near) + " m and far = " + format_number(camera.far) +
+           " m");
 }
 
 // A camera fixed to a body or carried by an earlier camera (e.g. a second
@@ -479,8 +556,8 @@ Camera read_camera(const YamlNode& node, const std::string& path, std::size_t in
                    const std::vector<std::string>& body_names, const std::vector<Camera>& earlier,
                    const std::vector<Robot>& robots) {
   const MapView map(node, path,
-                    {"name", "intrinsics", "model_intrinsics", "mount", "robot", "relative_to", "initial_cMo",
-                     "initial_wMc", "desired_cMo", "desired_wMc"});
+                    {"name", "intrinsics", "model_intrinsics", "near", "far", "mount", "robot", "relative_to",
+                     "initial_cMo", "initial_wMc", "desired_cMo", "desired_wMc"});
   Camera camera;
   camera.mark = node.mark;
   const YamlNode& name = map.require("name");
@@ -490,6 +567,7 @@ Camera read_camera(const YamlNode& node, const std::string& path, std::size_t in
   camera.model_intrinsics = camera.intrinsics;
   if (const YamlNode* model = map.find("model_intrinsics"))
     camera.model_intrinsics = read_intrinsics(*model, map.path_of("model_intrinsics"), &camera.intrinsics);
+  read_clip(camera, map);
   if (map.find("mount") != nullptr) {
     if (const YamlEntry* robot = map.entry("robot"))
       fail(robot->key_mark, map.path_of("robot"), "expected one of 'mount' or 'robot', got both");

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <variant>
 #include <vector>
 
@@ -46,11 +47,34 @@ struct Polygon {                  // a filled simple polygon, convex or not
 
 using Geometry = std::variant<Box, Sphere, Cylinder, Plane, TriangleMesh, Disc, Polygon>;
 
+// An RGB8 image painted on a shape (load_texture() in texture.hpp reads one
+// from a file). Its pixel values are the surface's colour, in place of the
+// object's: rendered = texture * Lambert. Shared, never changed once shared:
+// a renderer uploads each Texture once and keeps it while it lives.
+//   Box: each face shows the whole image (size 0) or tiles of size m, a
+//     copy centred on the face, upright as seen from outside (the +-x and +-y
+//     faces with +z up, the +-z faces with +y up).
+//   Plane: one copy over the quad (size 0) or tiled every size m, a copy
+//     centred on o; image columns along +x, rows down along -y (upright seen
+//     from +z).
+//   Sphere: equirectangular: columns the longitude atan2(y, x) from 0 to
+//     2 pi, rows the colatitude from +z (top) to -z; size unused.
+//   Cylinder: wrapped once around (columns the angle atan2(y, x)), rows
+//     from z = +height/2 (top) to -height/2; each cap shows the image's
+//     inscribed disc; size unused.
+//   TriangleMesh, Disc, Polygon: untextured (the texture is ignored).
+struct Texture {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;  // width * height * 3, row 0 the top
+  double size = 0.0;              // metres one copy spans (box faces, planes); 0: the whole face
+};
+
 struct Object {
   Geometry geometry;
   Pose wMo = Pose::Identity();
-  Vector3 colour = Vector3::Constant(0.8);  // RGB in [0, 1]
+  Vector3 colour = Vector3::Constant(0.8);  // RGB in [0, 1]; unused under a texture
   std::uint32_t id = 0;                     // segmentation id; 0 is the background's
+  std::shared_ptr<const Texture> texture{};  // none: the plain colour
 };
 
 // One directional light, Lambert shading: colour (ambient + (1 - ambient) max(0, n . -direction)),
@@ -70,9 +94,12 @@ struct DrawList {
 // (X, Y, Z) of the camera frame is seen at u = cx + fx X / Z, v = cy + fy Y / Z,
 // where the pixel of column i and row j (row 0 at the top) has its centre at
 // (u, v) = (i, j), as in OpenCV and ViSP: the image spans [-0.5, width - 0.5].
+// With a lens distortion (distortion.hpp), (X/Z, Y/Z) is distorted first:
+// u = cx + fx x_d, v = cy + fy y_d.
 struct PinholeCamera {
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pixels
   int width = 0, height = 0;
+  std::array<double, 5> distortion{};  // Brown's k1, k2, p1, p2, k3 (OpenCV's order); all zero: none
   double near = 0.01, far = 100.0;  // metres along z: nothing is drawn outside
   Pose wMc = Pose::Identity();
 };

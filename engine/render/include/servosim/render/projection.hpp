@@ -17,7 +17,7 @@ Eigen::Matrix4d gl_projection(const PinholeCamera& camera);
 // Z in metres of a depth-buffer value d in [0, 1] of gl_projection().
 double linear_depth(double d, double near, double far);
 
-// Throws RenderError unless fx, fy > 0, width, height > 0, 0 < near < far, all finite.
+// Throws RenderError unless fx, fy > 0, width, height > 0, 0 < near < far, all finite (distortion too).
 void check_camera(const PinholeCamera& camera);
 
 }  // namespace servosim::render

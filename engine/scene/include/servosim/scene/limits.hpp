@@ -16,6 +16,7 @@ constexpr std::uintmax_t kMaxSceneFileBytes = 16u << 20;  // a scene file or an 
 constexpr std::uintmax_t kMaxSceneBytes = 64u << 20;      // a scene and all its includes together
 constexpr std::uintmax_t kMaxMeshFileBytes = 256u << 20;  // a mesh file named by a shape or a robot's link
 constexpr std::uintmax_t kMaxUrdfFileBytes = 16u << 20;   // a robot description (URDF)
+constexpr std::uintmax_t kMaxTextureFileBytes = 256u << 20;  // a body's texture image (PNG, JPEG)
 constexpr int kMaxIncludeDepth = 16;                      // files in one include chain, the top one first
 constexpr int kMaxIncludedFiles = 256;                    // include entries loaded, repeats counted
 constexpr std::uintmax_t kMaxPathBytes = 4096;            // a path as written or resolved (PATH_MAX)
@@ -38,6 +39,7 @@ constexpr double kMaxAngularSpeed = 1e3;    // rad/s: its angular velocity, per 
 constexpr double kMaxFocalPixels = 1e7;     // px: fx, fy
 constexpr double kMaxPrincipalPixels = 1e7;  // px: |cx|, |cy|
 constexpr double kMaxMeshScale = 1e6;
+constexpr double kMaxDistortion = 1e6;      // |k1|, |k2|, |p1|, |p2|, |k3| of a lens distortion
 
 // ---- timing and stop ----------------------------------------------------------
 constexpr double kMinPeriod = 1e-6;         // s: the smallest control_period and physics_step

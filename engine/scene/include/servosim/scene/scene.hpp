@@ -2,6 +2,7 @@
 // each run owns its mutable state elsewhere (docs/design.md, "The model and the runs").
 #pragma once
 
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -43,6 +44,12 @@ struct Body {
   // wRb(t) = exp([angular_velocity]x t) wRb(0).
   Vector3 linear_velocity = Vector3::Zero();   // m/s, of the body's origin, world axes
   Vector3 angular_velocity = Vector3::Zero();  // rad/s, world axes, about the body's origin
+  // How the renderer draws it: a plain colour, or an image painted on it
+  // (docs/scene-format.md, "world"; render::Texture says where it goes).
+  Vector3 colour = Vector3(0.75, 0.75, 0.72);  // RGB in [0, 1]
+  std::string texture;                         // absolute path of a PNG or JPEG, checked but not decoded; empty: none
+  SourceMark texture_mark;                     // of the `texture` value: where an image that cannot be decoded points
+  double texture_size = 0.0;  // metres one copy of the image spans on a plane or a box face; 0: the whole face
   SourceMark mark;
 };
 
@@ -54,12 +61,21 @@ struct Target {
   Kind kind = Kind::Points;
   std::vector<Vector3> points;    // points / polygon vertices / segment end points (2 per segment) / sphere centre
   double radius = 0.0;            // sphere
+  // How the renderer draws the target's marks.
+  struct Appearance {
+    Vector3 colour = Vector3::Constant(0.05);  // RGB in [0, 1]
+    double dot_radius = 0.01;                  // m: the disc drawn at each point
+    double strip_width = 0.01;                 // m: the strip drawn along each segment
+  } appearance;
   SourceMark mark;
 };
 
 struct CameraIntrinsics {
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
   int width = 0, height = 0;
+  // Brown's radial-tangential lens distortion, in OpenCV's order and model
+  // (servosim/render/distortion.hpp): k1, k2, p1, p2, k3; all zero: none.
+  std::array<double, 5> distortion{};
 };
 
 // A fixed-base robot arm read from a URDF file (engine/robot), its base at
@@ -83,6 +99,7 @@ struct Camera {
   std::string name;
   CameraIntrinsics intrinsics;
   CameraIntrinsics model_intrinsics;  // = intrinsics unless the scene says otherwise
+  double near = 0.01, far = 100.0;    // m along the optical axis: the renderer draws nothing outside
   // Resolved to the world frame. A mounted camera has both = wMb * bMc.
   Pose wMc_initial = Pose::Identity();
   Pose wMc_desired = Pose::Identity();
