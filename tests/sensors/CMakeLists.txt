@@ -26,3 +26,4 @@ target_compile_definitions(sensors_proximity_scene_test PRIVATE SERVOSIM_SOURCE_
                            SERVOSIM_TEST_SCENES="${PROJECT_SOURCE_DIR}/tests/host/scenes"
                            SERVOSIM_CLI="$<TARGET_FILE:servosim>")
 add_dependencies(sensors_proximity_scene_test proximity regulator servosim)
+servosim_add_test(vision_test vision_test.cpp LIBS servosim_vision servosim_render servosim_vs servosim_math)
