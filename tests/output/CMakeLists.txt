@@ -5,6 +5,7 @@ servosim_add_test(output_test
   summary_test.cpp
   plots_test.cpp
   plot_process_test.cpp
+  frames_test.cpp
   LIBS servosim_output)
 # plot_process_test reaches the internal test hooks of engine/output/src.
 target_include_directories(output_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/output/src)
