@@ -16,15 +16,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <iostream>
 
 #include "output_dir.hpp"
+#include "run_frames.hpp"
 #include "run_outputs.hpp"
 #include "servosim/host/jacobian_check.hpp"
 #include "servosim/host/model.hpp"
-#include "servosim/host/scene_view.hpp"
+#include "servosim/host/camera_images.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/loader/plugin_error.hpp"
 #include "servosim/loader/plugin_list.hpp"
@@ -77,7 +79,20 @@ struct Options {
   bool jacobian = false;  // check --jacobian
   double tolerance = host::JacobianOptions{}.tolerance;
   bool verbose = false;
+  std::string frames;         // run --frames: "every:N"
+  bool depth_frames = false;  // run --depth-frames
+  bool video = false;         // run --video
 };
+
+// --frames every:N (or N): a PNG of each camera every N iterations; -1 for
+// anything else (refused when the arguments are parsed), 0 when not given.
+int frames_every(const std::string& text) {
+  if (text.empty()) return 0;
+  const std::string digits = text.rfind("every:", 0) == 0 ? text.substr(6) : text;
+  if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
+  const int n = std::stoi(digits);
+  return n >= 1 ? n : -1;
+}
 
 // check --jacobian: 0 every check passes, 1 a Jacobian beyond the tolerance,
 // 2 bad input, 3 some rows or sensors could not be checked (the rest pass).
@@ -107,6 +122,18 @@ int run(const Options& opt) {
     }
   }
   sim.stream_rows_to(stream.get(), kPlotRows);
+  output::FrameOptions frame_options;
+  frame_options.every = frames_every(opt.frames);
+  frame_options.depth = opt.depth_frames;
+  frame_options.video = opt.video;
+  frame_options.fps = 1.0 / scene.timing.control_period;
+  std::optional<cli::RunFrames> frames;
+  try {
+    frames.emplace(sim, out.path(), frame_options);
+  } catch (const std::runtime_error& e) {  // a stale frame that cannot be removed, or no EGL
+    throw cli::OutputError(e.what());
+  }
+  if (frames->active()) sim.on_iteration([&](std::int64_t it, bool last) { frames->observe(it, last); });
   if (!opt.quiet) std::cout << "servosim: running " << scene.name << " (" << opt.scene << ")\n";
   const bool tty = !opt.quiet && isatty(STDERR_FILENO);
   const auto progress = [&](const host::RunResult& r) {
@@ -115,7 +142,9 @@ int run(const Options& opt) {
   catch_interrupts();
   const host::RunResult& result = sim.run(tty ? progress : std::function<void(const host::RunResult&)>(), &g_interrupt);
   if (tty) std::fprintf(stderr, "\r%80s\r", "");
-  const cli::WrittenOutputs written = cli::write_run_outputs(sim, out, stream.get());
+  cli::WrittenOutputs written = cli::write_run_outputs(sim, out, stream.get());
+  for (const std::string& f : frames->finish()) written.written.push_back(f);
+  for (const std::string& w : frames->warnings()) written.warnings.push_back(w);
   const output::Summary& s = result.summary;
   if (!opt.quiet) {
     std::cout << (s.converged ? "converged" : "NOT converged (" + s.reason + ")") << " after " << s.iterations
@@ -167,32 +196,21 @@ int preview(const Options& opt) {
   const auto model = host::make_model(scene, opt.plugin_path);
   const std::string out = opt.out_given ? opt.out : "out/" + scene.name;
   const cli::OutputDir dir(out + "/preview");
-  std::unique_ptr<render::Renderer> renderer;
   try {
-    renderer = render::make_egl_renderer();
+    host::thread_renderer();
   } catch (const render::RenderError& e) {
     throw cli::OutputError(std::string("preview: ") + e.what());
   }
-  world::World world(model->world());
+  const world::World world(model->world());
+  host::CameraImages images(scene, world);
   std::vector<std::string> written;
   for (const char* at : {"initial", "desired"}) {
-    if (std::string(at) == "desired") {
-      for (int r = 0; r < world.robot_count(); ++r)
-        if (world.robot(r).q_desired.size() > 0) world.set_robot_q(r, world.robot(r).q_desired);
-      const scene::Camera& controlled = model->controlled_camera();
-      if (controlled.mount.empty() && controlled.robot.empty()) {
-        const int f = world.frame_index(controlled.name);
-        world.set_camera_pose(f, world.wMf_desired(f));
-      }
-    }
-    render::DrawList list = host::draw_list(world, scene);
-    for (const scene::Camera& camera : scene.cameras) {
-      const Pose& wMc = world.wMf(world.frame_index(camera.name));
-      list.light.direction = wMc.linear().col(2);  // a headlight: what faces the camera is lit
-      render::Frame frame;
-      renderer->render(list, host::pinhole(camera, wMc), frame);
-      const cv::Mat rgb(frame.colour.height, frame.colour.width, CV_8UC3, frame.colour.pixels.data(),
-                        frame.colour.stride);
+    const auto configuration = std::string(at) == "desired" ? host::Configuration::Desired : host::Configuration::Current;
+    for (std::size_t c = 0; c < scene.cameras.size(); ++c) {
+      const scene::Camera& camera = scene.cameras[c];
+      const render::Frame& frame = images.frame(c, configuration);
+      const cv::Mat rgb(frame.colour.height, frame.colour.width, CV_8UC3,
+                        const_cast<std::uint8_t*>(frame.colour.pixels.data()), frame.colour.stride);  // read only
       cv::Mat bgr;
       cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
       std::vector<unsigned char> png;
@@ -241,6 +259,17 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("-q,--quiet", opt.quiet, "Print nothing but errors");
   run_cmd->add_flag("--no-plots", opt.no_plots, "Do not write the PNG plots");
   run_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
+  CLI::Option* frames_option = run_cmd->add_option(
+      "--frames", opt.frames,
+      "every:N: a PNG of each camera every N iterations (and the first and the last), with the image points of s, "
+      "s* and their trajectories, in DIR/frames/<camera>/")
+      ->check([](const std::string& text) {
+        return frames_every(text) > 0 ? std::string()
+                                      : "expected every:N with N a whole number >= 1 (e.g. every:10), got '" + text + "'";
+      });
+  run_cmd->add_flag("--depth-frames", opt.depth_frames, "With --frames: also the depth images, in false colour")
+      ->needs(frames_option);
+  run_cmd->add_flag("--video", opt.video, "One video per camera (DIR/<camera>.avi, MJPEG) of every iteration");
 
   CLI::App* check_cmd = app.add_subcommand("check", "Validate a scene and its plugins without running it");
   check_cmd->add_option("scene", opt.scene, "Scene file (YAML)")->required()->check(CLI::ExistingFile);

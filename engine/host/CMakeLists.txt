@@ -3,6 +3,7 @@ add_subdirectory(loader)
 
 add_library(servosim_host
   src/diagnostics.cpp
+  src/camera_images.cpp
   src/host_services.cpp
   src/jacobian_check.cpp
   src/model.cpp

@@ -2,12 +2,15 @@
 # a square of side 0.2 m, points at (+-0.1, +-0.1, 0) in the target frame.
 # Desired pose cdMo: t = (0, 0, 0.75) m, no rotation; initial pose cMo:
 # t = (0.15, -0.1, 1.0) m, theta*u = (10, -10, 50) deg (a rotation vector).
+# The plate is 1 mm thick: rendered, the points are dots painted on its faces,
+# 0.5 mm from the target's points (its mid-plane), which a pose estimated
+# from pixels sees (docs/scene-format.md, "Measuring from pixels").
 seed: 1
 world:
   bodies:
     - name: target
       pose: {translation: [0, 0, 0]}
-      shape: {type: box, size: [0.3, 0.3, 0.005]}
+      shape: {type: box, size: [0.3, 0.3, 0.001]}
 targets:
   - name: square
     body: target

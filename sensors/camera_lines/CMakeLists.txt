@@ -1,1 +1,1 @@
-servosim_add_plugin(camera_lines SOURCES camera_lines.cpp LIBS servosim_sensors_common)
+servosim_add_plugin(camera_lines SOURCES camera_lines.cpp LIBS servosim_sensors_common servosim_vision)

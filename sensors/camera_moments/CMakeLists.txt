@@ -1,1 +1,1 @@
-servosim_add_plugin(camera_moments SOURCES camera_moments.cpp LIBS servosim_sensors_common)
+servosim_add_plugin(camera_moments SOURCES camera_moments.cpp LIBS servosim_sensors_common servosim_vision)

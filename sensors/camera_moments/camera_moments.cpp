@@ -61,6 +61,27 @@
 // degenerate image (zero area), an undefined orientation (mu20 == mu02 and
 // mu11 == 0, e.g. a square seen face-on), undefined qx, qy (c21 = 0) throw
 // SERVOSIM_FEATURE_LOST.
+//
+// mode: rendered (rendered_points.hpp): the moments of the camera's rendered
+// image, in the model's normalized coordinates.
+//  - polygon: the raw moments m_ij of the target's dark region (the largest
+//    dark region, vision::region_moments with coverage weights), computed
+//    directly with the model's fx, fy, cx, cy (the pixel moments map affinely
+//    to the model's coordinates; the model's distortion is not undone: the
+//    moments of a distorted region are not those of a polygon's image). The
+//    features and their L come from those raw moments (Moments::of_region:
+//    [6.34], [6.36], [6.38], [6.40] as in ideal mode).
+//  - points: the dots of the image (DotTracker: their centroids, through
+//    pixel_to_model), their discrete moments as in ideal mode.
+// Depth `current`: the plane 1/Z = A x + B y + C [6.25] fitted by least
+// squares to the depth image, over the pixels of the polygon's mark
+// (segmentation id) or at the dots; `desired`: the same fit in the image of
+// s*; `constant` as in ideal mode. alpha's reference alpha*, and a*, Z* of
+// xn, yn, an, are those of the image of s* (Z* from its fitted plane at its
+// measured centroid). A region touching the border, too small, not found, a
+// dot not seen, or a plane that cannot be fitted: every row invalid (never
+// guessed); a row whose own feature is undefined (alpha of a round image,
+// qx, qy with c21 = 0): that row invalid. No L_true.
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -74,6 +95,7 @@
 
 #include "angles.hpp"
 #include "ideal_camera.hpp"
+#include "rendered_points.hpp"
 #include "sensor_params.hpp"
 #include "servosim/vs/image_moments.hpp"
 
@@ -146,12 +168,16 @@ Row parse_moment(const std::string& text) {
 class CameraMoments : public sdk::Sensor {
  public:
   explicit CameraMoments(const sdk::Context& ctx)
-      : camera_(ctx),
+      : ctx_(ctx),
+        camera_(ctx),
         map_(camera_.model_map()),
         target_(ctx.string("target")),
         geometry_(read_target_geometry(ctx, "camera_moments", target_)),
         depth_(depth_choice(ctx)),
-        depth_value_(ctx.number("depth_value")) {
+        depth_value_(ctx.number("depth_value")),
+        options_(ctx),
+        tracker_(ctx, camera_, options_),
+        rng_(ctx.seed() ^ 0x9e3779b97f4a7c15ull) {
     const std::string who = "camera_moments: target '" + target_ + "'";
     if (geometry_.kind != sdk::GeometryKind::Polygon && geometry_.kind != sdk::GeometryKind::Points)
       throw std::invalid_argument(who + " is a " + geometry_kind_name(geometry_.kind) +
@@ -185,6 +211,7 @@ class CameraMoments : public sdk::Sensor {
   }
 
   void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    if (options_.rendered) return measure_rendered(request, out);
     const sdk::At at = request.at;
     try {
       measure_rows(at, out);
@@ -194,6 +221,165 @@ class CameraMoments : public sdk::Sensor {
   }
 
  private:
+  // What one rendered image gives: the moments (region or discrete) and the
+  // plane fitted to its depth.
+  struct RenderedImage {
+    std::optional<Moments> region;
+    std::optional<Moments> points;
+    std::optional<InverseDepthPlane> plane;
+    bool measured() const { return region || points; }
+  };
+
+  RenderedImage measure_image(const sdk::Request& request) {
+    RenderedImage im;
+    const sdk::CameraModel& model = camera_.model_camera();
+    PlaneFit fit;
+    if (region_) {
+      const sdk::CameraImage image = ctx_.camera_image({}, request.at);
+      std::vector<std::uint8_t> noisy;
+      const vision::ColourView view = colour_view(image, options_, rng_(), noisy);
+      const std::optional<std::vector<double>> m =
+          vision::region_moments(view, order_, model.fx, model.fy, model.cx, model.cy, options_.threshold);
+      if (!m) return im;  // not found, too small or touching the border
+      try {
+        im.region = Moments::of_region(*m, order_);
+      } catch (const std::invalid_argument&) {
+        return im;
+      }
+      // The depth image over the polygon's mark.
+      const std::uint32_t id = geometry_.segmentation_id;
+      if (id != 0 && image.segmentation != nullptr && image.depth != nullptr)
+        for (int v = 0; v < image.height; ++v)
+          for (int u = 0; u < image.width; ++u) {
+            if (image.id_at(u, v) != id) continue;
+            const float Z = image.depth_at(u, v);
+            if (std::isfinite(Z) && Z > 0.0f) fit.add(pixel_to_model(Eigen::Vector2d(u, v), model), 1.0 / Z);
+          }
+    } else {
+      const DotTracker::Measurement dots = tracker_.measure(request, geometry_);
+      std::vector<Eigen::Vector2d> x;
+      for (std::size_t k = 0; k < dots.pixels.size(); ++k) {
+        if (!dots.pixels[k]) return im;  // a point not seen: no moments of the points
+        x.push_back(pixel_to_model(*dots.pixels[k], model));
+        if (dots.depth[k] > 0.0) fit.add(x.back(), 1.0 / dots.depth[k]);
+      }
+      try {
+        im.points = Moments::of_points(x, order_);
+      } catch (const std::invalid_argument&) {
+        return im;
+      }
+    }
+    im.plane = fit.solve();
+    return im;
+  }
+
+  // The image of s*: measured with s*, or now when s is measured first.
+  const RenderedImage& desired_image() {
+    if (!desired_) {
+      sdk::Request request;
+      request.at = sdk::At::Desired;
+      request.for_s_star = true;
+      desired_ = measure_image(request);
+    }
+    return *desired_;
+  }
+
+  void measure_rendered(const sdk::Request& request, sdk::SensorOutput& out) {
+    const int n = static_cast<int>(rows_.size());
+    const auto all_invalid = [&] {
+      for (int r = 0; r < n; ++r) out.set_valid(r, false);
+    };
+    RenderedImage im = measure_image(request);
+    if (request.for_s_star) desired_ = im;
+    if (!im.measured()) return all_invalid();
+    const RenderedImage& desired = request.for_s_star ? *desired_ : desired_image();
+    std::optional<InverseDepthPlane> plane = InverseDepthPlane::fronto_parallel(depth_value_);
+    if (depth_ == DepthChoice::Current) plane = im.plane;
+    if (depth_ == DepthChoice::Desired) plane = desired.plane;
+    if (!plane) return all_invalid();
+    if (im.region)
+      rendered_rows(*im.region, *plane, request.for_s_star, desired, desired.region ? &*desired.region : nullptr, out);
+    else
+      rendered_rows(*im.points, *plane, request.for_s_star, desired, desired.points ? &*desired.points : nullptr, out);
+  }
+
+  // The rows of s and L-hat from moments `mom` on `plane`; Md: the desired
+  // image's moments (alpha*, a*, Z*), or null.
+  void rendered_rows(const Moments& mom, const InverseDepthPlane& plane, bool star, const RenderedImage& desired,
+                     const Moments* Md, sdk::SensorOutput& out) const {
+    std::optional<double> alpha_star;
+    std::optional<NormalisationReference> ref;
+    if (Md != nullptr) {
+      try {
+        alpha_star = Md->orientation();
+      } catch (const std::invalid_argument&) {
+      }
+      if (desired.plane) {
+        const double inverse_Z = desired.plane->inverse_depth(Md->xg(), Md->yg());
+        try {
+          if (inverse_Z > 0.0) ref = NormalisationReference{1.0 / inverse_Z, Md->area()};
+        } catch (const std::invalid_argument&) {
+        }
+      }
+    }
+    std::optional<Feature<2>> invariants;
+    std::optional<Feature<3>> normalised;
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const Row& row = rows_[r];
+      const int ri = static_cast<int>(r);
+      try {
+        switch (row.kind) {
+          case RowKind::Area:
+            out.s(ri) = mom.area();
+            out.L_hat.row(ri) = mom.interaction_area(plane);  // [6.34]
+            break;
+          case RowKind::Xg:
+          case RowKind::Yg: {
+            const int k = row.kind == RowKind::Xg ? 0 : 1;
+            out.s(ri) = k == 0 ? mom.xg() : mom.yg();
+            out.L_hat.row(ri) = mom.interaction_centroid(plane).row(k);  // [6.34]
+            break;
+          }
+          case RowKind::Xn:
+          case RowKind::Yn:
+          case RowKind::An: {
+            if (!ref) throw std::invalid_argument("no Z*, a* from the desired image");
+            const int k = row.kind == RowKind::Xn ? 0 : row.kind == RowKind::Yn ? 1 : 2;
+            if (!normalised) normalised = mom.normalized_feature(ref->Z_star, ref->a_star, plane);
+            out.s(ri) = normalised->s(k);
+            out.L_hat.row(ri) = normalised->L.row(k);
+            break;
+          }
+          case RowKind::Qx:
+          case RowKind::Qy: {
+            const int k = row.kind == RowKind::Qx ? 0 : 1;
+            if (!invariants) invariants = mom.third_order_invariants(plane);
+            out.s(ri) = invariants->s(k);
+            out.L_hat.row(ri) = invariants->L.row(k);
+            break;
+          }
+          case RowKind::Alpha: {
+            double alpha = mom.orientation();  // [6.39]
+            if (!star && alpha_star) alpha = near_angle(alpha, *alpha_star, kPi);
+            out.s(ri) = alpha;
+            out.L_hat.row(ri) = mom.interaction_orientation(plane);  // [6.40]
+            break;
+          }
+          case RowKind::Raw:
+            out.s(ri) = mom.m(row.i, row.j);
+            out.L_hat.row(ri) = mom.interaction_m(row.i, row.j, plane);  // [6.36]
+            break;
+          case RowKind::Centred:
+            out.s(ri) = mom.mu(row.i, row.j);
+            out.L_hat.row(ri) = mom.interaction_mu(row.i, row.j, plane);  // [6.38]
+            break;
+        }
+      } catch (const std::invalid_argument&) {
+        out.set_valid(ri, false);
+      }
+    }
+  }
+
   // The plane of best fit of the vertices (or points), body frame; refuses
   // collinear or non-coplanar geometry (L assumes one plane).
   void fit_plane(const std::string& who) {
@@ -431,12 +617,17 @@ class CameraMoments : public sdk::Sensor {
     return w * L;
   }
 
+  const sdk::Context& ctx_;
   IdealCamera camera_;
   ModelMap map_;
   std::string target_;
   sdk::TargetGeometry geometry_;
   DepthChoice depth_;
   double depth_value_;
+  RenderedOptions options_;
+  DotTracker tracker_;                     // rendered, points: the dots
+  std::mt19937_64 rng_;                    // rendered: the image noise's seeds
+  std::optional<RenderedImage> desired_;   // rendered: the image of s*
   bool region_ = true;
   bool normalised_ = false;  // some of xn, yn, an selected: Z*, a* needed
   Vector3 centre_ = Vector3::Zero();  // the target plane, body frame: normal_ . (X - centre_) = 0
@@ -460,4 +651,5 @@ SERVOSIM_SENSOR_PLUGIN(servosim::sensors::CameraMoments, "camera_moments", "1.0"
                                                   "which of a, xg, yg, alpha, xn, yn, an, qx, qy (s keeps the "
                                                   "order given)"),
                        SERVOSIM_PARAM_STRING_LIST("moments", "[]",
-                                                  "more moments after the features: m_ij as m20, mu_ij as mu11"));
+                                                  "more moments after the features: m_ij as m20, mu_ij as mu11"),
+                       SERVOSIM_RENDERED_MODE_PARAMS);

@@ -1,1 +1,1 @@
-servosim_add_plugin(camera_points SOURCES camera_points.cpp LIBS servosim_sensors_common)
+servosim_add_plugin(camera_points SOURCES camera_points.cpp LIBS servosim_sensors_common servosim_vision)

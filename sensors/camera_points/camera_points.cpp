@@ -7,9 +7,17 @@
 // Under model error (model_intrinsics != intrinsics) s is the true image read
 // through the model (model_map.hpp), and L_true the exact derivative of that
 // s: the true [6.16] with its rows scaled by kx, ky.
+//
+// mode: rendered (rendered_points.hpp) measures each point as the centroid
+// of its dot in the camera's rendered image, read through the model
+// intrinsics; depth `current` is then the depth image's Z at the dot (as an
+// RGB-D camera gives it), `desired` the one at the dot in the desired image.
+// L_true is not given: the exact derivative of a measured centroid is not
+// known.
 #include <cmath>
 
 #include "ideal_camera.hpp"
+#include "rendered_points.hpp"
 #include "sensor_params.hpp"
 #include "servosim/vs/point_feature.hpp"
 
@@ -25,7 +33,9 @@ class CameraPoints : public sdk::Sensor {
         desired_geometry_(desired_geometry(ctx, target_, geometry_)),
         depth_(depth_choice(ctx)),
         depth_value_(ctx.number("depth_value")),
-        pixels_(parse_units(ctx.string("units"))) {
+        pixels_(parse_units(ctx.string("units"))),
+        options_(ctx),
+        tracker_(ctx, camera_, options_) {
     if (geometry_.kind != sdk::GeometryKind::Points && geometry_.kind != sdk::GeometryKind::Polygon)
       throw std::invalid_argument("camera_points: target '" + target_ + "' has no points");
     if (geometry_.points.empty()) throw std::invalid_argument("camera_points: target '" + target_ + "' is empty");
@@ -48,6 +58,7 @@ class CameraPoints : public sdk::Sensor {
   }
 
   void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    if (options_.rendered) return measure_rendered(request, out);
     const sdk::At at = request.at;
     // s* (computed at the desired pose, or learned there) is the image of the
     // desired target; s the image of the target.
@@ -91,6 +102,34 @@ class CameraPoints : public sdk::Sensor {
   }
 
  private:
+  void measure_rendered(const sdk::Request& request, sdk::SensorOutput& out) {
+    const sdk::TargetGeometry& geometry = request.for_s_star ? desired_geometry_ : geometry_;
+    const DotTracker::Measurement m = tracker_.measure(request, geometry);
+    const sdk::CameraModel& model = camera_.model_camera();
+    if (request.for_s_star) z_star_ = m.depth;
+    for (std::size_t i = 0; i < geometry.points.size(); ++i) {
+      const int r = 2 * static_cast<int>(i);
+      const double Z = depth_ == DepthChoice::Current   ? m.depth[i]
+                       : depth_ == DepthChoice::Desired ? (i < z_star_.size() ? z_star_[i] : NAN)
+                                                        : depth_value_;
+      if (!m.pixels[i] || !(Z > 0.0)) {
+        out.set_valid(r, false);
+        out.set_valid(r + 1, false);
+        continue;
+      }
+      const Eigen::Vector2d x = pixel_to_model(*m.pixels[i], model);
+      if (pixels_) {
+        // The undistorted pixel of the model camera [6.17].
+        const Eigen::Vector2d xp = normalized_to_pixel(x.x(), x.y(), camera_.model());
+        out.s.segment<2>(r) = xp;
+        out.L_hat.middleRows<2>(r) = point_interaction_px(xp.x(), xp.y(), Z, camera_.model());  // [6.19]
+      } else {
+        out.s.segment<2>(r) = x;
+        out.L_hat.middleRows<2>(r) = point_interaction(x.x(), x.y(), Z);  // [6.16]
+      }
+    }
+  }
+
   static sdk::TargetGeometry desired_geometry(const sdk::Context& ctx, const std::string& target,
                                              const sdk::TargetGeometry& own) {
     const std::string name = ctx.string("desired_target");
@@ -112,6 +151,9 @@ class CameraPoints : public sdk::Sensor {
   DepthChoice depth_;
   double depth_value_;
   bool pixels_;
+  RenderedOptions options_;
+  DotTracker tracker_;
+  std::vector<double> z_star_;  // rendered: the depth image's Z at the desired image's dots
 };
 
 }  // namespace
@@ -125,4 +167,5 @@ SERVOSIM_SENSOR_PLUGIN(servosim::sensors::CameraPoints, "camera_points", "1.0",
                        SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0),
                        SERVOSIM_PARAM_CHOICE("units", "normalized", "normalized|pixels", "image coordinates: normalized [6.12] or pixels [6.17]"),
                        SERVOSIM_PARAM_STRING("desired_target", "",
-                                             "target whose image at the desired pose gives s* (default: target)"));
+                                             "target whose image at the desired pose gives s* (default: target)"),
+                       SERVOSIM_RENDERED_MODE_PARAMS);

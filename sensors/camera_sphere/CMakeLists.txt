@@ -1,1 +1,1 @@
-servosim_add_plugin(camera_sphere SOURCES camera_sphere.cpp LIBS servosim_sensors_common)
+servosim_add_plugin(camera_sphere SOURCES camera_sphere.cpp LIBS servosim_sensors_common servosim_vision)

@@ -52,6 +52,8 @@ class IdealCamera {
   ModelMap model_map() const { return ModelMap(truth(), model()); }
   // The true camera with its image size, for checks in pixels.
   const sdk::CameraModel& true_model() const { return truth_; }
+  // The controller's model of it, with its distortion.
+  const sdk::CameraModel& model_camera() const { return model_; }
 
  private:
   static sdk::CameraModel intrinsics(const sdk::Context& ctx, bool truth) {

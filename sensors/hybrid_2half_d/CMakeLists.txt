@@ -1,1 +1,1 @@
-servosim_add_plugin(hybrid_2half_d SOURCES hybrid_2half_d.cpp LIBS servosim_sensors_common)
+servosim_add_plugin(hybrid_2half_d SOURCES hybrid_2half_d.cpp LIBS servosim_sensors_common servosim_vision)

@@ -19,13 +19,29 @@
 // x and y rows scaled by fx/fx_model and fy/fy_model (x = fx/fx_model x_true + const).
 // Invalid rows: x, y when P is outside the image; x, y (and log Z) when P is
 // behind the camera or the depth chosen for L_hat is not > 0.
+//
+// mode: rendered: from the dots of the points target `target`
+// (rendered_points.hpp), read through the model intrinsics, by `estimation`:
+//   pnp:        c^Mo by solvePnP (IPPE) as pose3d does, and c*^Mo from the
+//               desired image: x, y, Z of P and c*Rc from those estimates;
+//   homography: no 3-D model [6.73]: the homography between the desired and
+//               the current dots gives c*Rc, c*t_c / d* and Z/Z* of P, which
+//               must then be one of the target's points (its dot gives x, y);
+//               s's log Z row is log(Z/Z*) and s*'s is 0 (e is unchanged).
+//               Z* (of P, for L-hat and for d* = Z* n*^T x*) is the desired
+//               image's depth at P's dot, or depth_value with depth: constant.
+//               The plane's normal in the desired frame, which picks one of
+//               the decomposition's solutions, is taken from the model.
+// Rows are invalid while fewer than 4 dots are seen. No L_true.
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "ideal_camera.hpp"
+#include "rendered_points.hpp"
 #include "sensor_params.hpp"
 #include "servosim/math/theta_u.hpp"
 #include "servosim/vs/hybrid_2half_d.hpp"
@@ -55,8 +71,28 @@ class Hybrid2HalfD : public sdk::Sensor {
         variant_(parse_variant(ctx.string("variant"))),
         oP_(parse_point(ctx.numbers("point"))),
         depth_(depth_choice(ctx)),
-        depth_value_(ctx.number("depth_value")) {
+        depth_value_(ctx.number("depth_value")),
+        options_(ctx),
+        homography_(ctx.string("estimation") == "homography") {
     check_object_frame(ctx, "hybrid_2half_d", object_);
+    if (!options_.rendered) return;
+    const std::string target = ctx.string("target");
+    if (target.empty())
+      throw std::invalid_argument("hybrid_2half_d: mode 'rendered' needs parameter 'target': the points whose dots are measured");
+    geometry_ = read_target_geometry(ctx, "hybrid_2half_d", target);
+    if (geometry_.kind != sdk::GeometryKind::Points || geometry_.points.size() < 4)
+      throw std::invalid_argument("hybrid_2half_d: parameter 'target': '" + target +
+                                  "' must be a points target of at least 4 points");
+    tracker_.emplace(ctx, camera_, options_);
+    if (homography_) {
+      // P among the target's points (in the target's body frame).
+      const Pose bMo = inverse(ctx.frame_pose(geometry_.body)) * ctx.frame_pose(object_);
+      for (std::size_t i = 0; i < geometry_.points.size(); ++i)
+        if ((geometry_.points[i] - bMo * oP_).norm() < 1e-9) p_index_ = static_cast<int>(i);
+      if (p_index_ < 0)
+        throw std::invalid_argument("hybrid_2half_d: estimation 'homography': parameter 'point' must be one of the points "
+                                    "of target '" + target + "' (its dot gives x, y)");
+    }
   }
 
   int dimension() const override { return 6; }
@@ -76,6 +112,7 @@ class Hybrid2HalfD : public sdk::Sensor {
   }
 
   void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
+    if (options_.rendered) return measure_rendered(request, out);
     const sdk::At at = request.at;
     const Pose wMc = ctx_.frame_pose({}, at);
     const Pose cMo = inverse(wMc) * ctx_.frame_pose(object_, at);
@@ -119,6 +156,77 @@ class Hybrid2HalfD : public sdk::Sensor {
   }
 
  private:
+  // s and L-hat from the estimated (x, y) of P, its log Z (or log Z/Z*), Z for L-hat, c*Rc and c*t_c.
+  void write(sdk::SensorOutput& out, const Eigen::Vector2d& x, double log_z, double Z_hat, const Matrix3& cdRc,
+             const Vector3& cdtc) {
+    const Vector3 theta_u = theta_u_from_rotation(cdRc);  // [6.44]
+    if (variant_ == Variant::XyLogzThetaU) {
+      out.s << x, log_z, theta_u;
+      out.L_hat = hybrid_2half_d_interaction(x, Z_hat, theta_u);  // [6.73]
+    } else {
+      out.s << cdtc, x, theta_u.z();
+      out.L_hat = hybrid_2half_d_translation_interaction(cdRc, x, Z_hat);  // [6.75]
+    }
+  }
+
+  void measure_rendered(const sdk::Request& request, sdk::SensorOutput& out) {
+    const DotTracker::Measurement m = tracker_->measure(request, geometry_);
+    std::vector<Eigen::Vector3d> object_points;
+    std::vector<Eigen::Vector2d> image_points;
+    bool all = true;
+    for (std::size_t i = 0; i < geometry_.points.size(); ++i) {
+      if (!m.pixels[i]) {
+        all = false;
+        continue;
+      }
+      object_points.push_back(geometry_.points[i]);
+      image_points.push_back(pixel_to_model(*m.pixels[i], camera_.model_camera()));
+    }
+    const auto lost = [&] {
+      for (int r = 0; r < out.k; ++r) out.set_valid(r, false);
+    };
+    if (object_points.size() < 4) return lost();
+    if (!homography_) {
+      std::optional<Pose>& last = request.for_s_star ? last_desired_ : last_current_;
+      const std::optional<Pose> cMb =
+          vision::pose_from_points(object_points, image_points, vision::PnpMethod::Ippe, last ? &*last : nullptr);
+      if (!cMb) return lost();
+      last = cMb;
+      const Pose bMo = inverse(ctx_.frame_pose(geometry_.body, request.at)) * ctx_.frame_pose(object_, request.at);
+      const Pose cMo = *cMb * bMo;
+      if (request.for_s_star) cdMo_ = cMo;
+      const Pose cdMc = request.for_s_star ? Pose::Identity() : cdMo_ * inverse(cMo);
+      const Vector3 cP = cMo * oP_;
+      if (!(cP.z() > 0.0)) return lost();
+      const double Z_star = (cdMo_ * oP_).z();
+      const double Z_hat = depth_ == DepthChoice::Current ? cP.z() : depth_ == DepthChoice::Desired ? Z_star : depth_value_;
+      write(out, cP.head<2>() / cP.z(), std::log(cP.z()), Z_hat, cdMc.linear(), cdMc.translation());
+      return;
+    }
+    // Homography: every dot is needed, in the same order in both images.
+    if (!all) return lost();
+    const std::size_t p = static_cast<std::size_t>(p_index_);
+    if (request.for_s_star) {
+      desired_points_ = image_points;
+      z_star_ = depth_ == DepthChoice::Constant ? depth_value_ : m.depth[p];
+      if (!(z_star_ > 0.0)) return lost();
+      write(out, image_points[p], 0.0, z_star_, Matrix3::Identity(), Vector3::Zero());
+      return;
+    }
+    // P first: homography_motion gives Z/Z* of its first point.
+    std::vector<Eigen::Vector2d> current = image_points, desired = desired_points_;
+    std::swap(current[0], current[p]);
+    std::swap(desired[0], desired[p]);
+    const Pose cdMb = inverse(ctx_.frame_pose({}, sdk::At::Desired)) * ctx_.frame_pose(geometry_.body, sdk::At::Desired);
+    const Vector3 normal = cdMb.linear().col(2) * (cdMb.linear().col(2).dot(cdMb.translation()) > 0.0 ? 1.0 : -1.0);
+    const std::optional<vision::HomographyMotion> h = vision::homography_motion(current, desired, normal);
+    if (!h || !(h->Z_over_Zstar_of_point0 > 0.0)) return lost();
+    const double r = h->Z_over_Zstar_of_point0;
+    const double d_star = z_star_ * h->normal.dot(Vector3(desired[0].x(), desired[0].y(), 1.0));
+    const double Z_hat = depth_ == DepthChoice::Current ? r * z_star_ : depth_ == DepthChoice::Desired ? z_star_ : depth_value_;
+    write(out, image_points[p], std::log(r), Z_hat, h->cdRc, h->t_over_d * d_star);
+  }
+
   static void invalidate(sdk::SensorOutput& out, int row) {
     out.set_valid(row, false);
     out.s(row) = 0.0;
@@ -134,6 +242,16 @@ class Hybrid2HalfD : public sdk::Sensor {
   Vector3 oP_;  // the characteristic point, object frame
   DepthChoice depth_;
   double depth_value_;
+  RenderedOptions options_;
+  bool homography_;
+  // rendered mode
+  sdk::TargetGeometry geometry_;
+  std::optional<DotTracker> tracker_;
+  int p_index_ = -1;                                 // homography: P's index among the target's points
+  std::optional<Pose> last_current_, last_desired_;  // pnp: the last estimates of c^Mb
+  Pose cdMo_ = Pose::Identity();                     // pnp: c*^Mo from the desired image
+  std::vector<Eigen::Vector2d> desired_points_;      // homography: the desired image's dots, normalized
+  double z_star_ = 1.0;                              // homography: Z* of P
 };
 
 }  // namespace
@@ -150,4 +268,8 @@ SERVOSIM_SENSOR_PLUGIN(servosim::sensors::Hybrid2HalfD, "hybrid_2half_d", "1.0",
                            .items(3),
                        SERVOSIM_PARAM_CHOICE("depth", "current", "current|desired|constant",
                                              "depth in L-hat: current (true Z), desired (Z*), constant"),
-                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0));
+                       SERVOSIM_PARAM_NUMBER("depth_value", "1.0", "depth used when depth = constant, m").above(0.0),
+                       SERVOSIM_PARAM_STRING("target", "", "rendered: the points target whose dots are measured"),
+                       SERVOSIM_PARAM_CHOICE("estimation", "pnp", "pnp|homography",
+                                             "rendered: the pose by solvePnP, or the homography with no 3-D model"),
+                       SERVOSIM_RENDERED_MODE_PARAMS);

@@ -11,10 +11,21 @@
 // [6.71]). At the desired configuration c*Mc = I: the features that vanish
 // there are exactly 0 in s*, whether computed or learned. The pose is exact,
 // so L_true = L_hat.
+//
+// mode: rendered: the pose is estimated from the pixels, as a real PBVS does
+// it: the dots of the points target `target` (rendered_points.hpp) read
+// through the model intrinsics, then solvePnP (`pnp`: ippe for a planar
+// target, or iterative, started from the last estimate) gives c^Mb of the
+// target's body b, and c^Mo = c^Mb bMo with bMo known from the model. c*^Mo
+// is estimated the same way from the desired image, and c*^Mc = c*^Mo c^Mo^-1
+// (exactly I at the desired configuration). Rows are invalid while fewer
+// than 4 dots are seen. No L_true (the estimate's derivative is unknown).
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "ideal_camera.hpp"
+#include "rendered_points.hpp"
 #include "sensor_params.hpp"
 #include "servosim/math/se3.hpp"
 #include "servosim/sdk.hpp"
@@ -49,10 +60,22 @@ class Pose3d : public sdk::Sensor {
       : ctx_(ctx),
         object_(ctx.string("object")),
         translation_(parse_translation(ctx.string("translation"))),
-        rotation_(parse_rotation(ctx.string("rotation"))) {
+        rotation_(parse_rotation(ctx.string("rotation"))),
+        options_(ctx),
+        ippe_(ctx.string("pnp") == "ippe") {
     if (translation_ == Translation::None && rotation_ == Rotation::None)
       throw std::invalid_argument("pose3d: parameters 'translation' and 'rotation' are both 'none': nothing to measure");
     check_object_frame(ctx, "pose3d", object_);
+    if (options_.rendered) {
+      if (ctx.string("target").empty())
+        throw std::invalid_argument("pose3d: mode 'rendered' needs parameter 'target': the points whose dots give the pose");
+      geometry_ = read_target_geometry(ctx, "pose3d", ctx.string("target"));
+      if (geometry_.kind != sdk::GeometryKind::Points || geometry_.points.size() < 4)
+        throw std::invalid_argument("pose3d: parameter 'target': '" + ctx.string("target") +
+                                    "' must be a points target of at least 4 points (for solvePnP)");
+      camera_.emplace(ctx);
+      tracker_.emplace(ctx, *camera_, options_);
+    }
   }
 
   int dimension() const override {
@@ -67,9 +90,21 @@ class Pose3d : public sdk::Sensor {
 
   void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
     const sdk::At at = request.at;
-    const Pose wMc = ctx_.frame_pose({}, at);
-    const Pose cMo = inverse(wMc) * ctx_.frame_pose(object_, at);
-    const Pose cdMc = cdMc_at(ctx_, at, wMc);
+    Pose cMo, cdMc;
+    if (options_.rendered) {
+      const std::optional<Pose> estimate = estimate_cMo(request);
+      if (!estimate) {
+        for (int r = 0; r < out.k; ++r) out.set_valid(r, false);
+        return;
+      }
+      cMo = *estimate;
+      if (request.for_s_star) cdMo_ = cMo;
+      cdMc = request.for_s_star ? Pose::Identity() : cdMo_ * inverse(cMo);
+    } else {
+      const Pose wMc = ctx_.frame_pose({}, at);
+      cMo = inverse(wMc) * ctx_.frame_pose(object_, at);
+      cdMc = cdMc_at(ctx_, at, wMc);
+    }
 
     int row = 0;
     if (translation_ != Translation::None) {
@@ -86,14 +121,45 @@ class Pose3d : public sdk::Sensor {
       out.s.segment<3>(row) = f.s;
       out.L_hat.middleRows<3>(row) = f.L;
     }
-    if (out.wants_L_true()) out.L_true() = out.L_hat;
+    if (out.wants_L_true() && !options_.rendered) out.L_true() = out.L_hat;
   }
 
  private:
+  // c^Mo from the dots of the image at request.at; nullopt when fewer than 4
+  // are seen or solvePnP fails.
+  std::optional<Pose> estimate_cMo(const sdk::Request& request) {
+    const DotTracker::Measurement m = tracker_->measure(request, geometry_);
+    std::vector<Eigen::Vector3d> object_points;
+    std::vector<Eigen::Vector2d> image_points;
+    for (std::size_t i = 0; i < geometry_.points.size(); ++i) {
+      if (!m.pixels[i]) continue;
+      object_points.push_back(geometry_.points[i]);
+      image_points.push_back(pixel_to_model(*m.pixels[i], camera_->model_camera()));
+    }
+    if (object_points.size() < 4) return std::nullopt;
+    std::optional<Pose>& last = request.for_s_star ? last_desired_ : last_current_;
+    const std::optional<Pose> cMb = vision::pose_from_points(
+        object_points, image_points, ippe_ ? vision::PnpMethod::Ippe : vision::PnpMethod::Iterative,
+        last ? &*last : nullptr);
+    if (!cMb) return std::nullopt;
+    last = cMb;
+    // bMo: the object in the target's body, from the model.
+    const Pose bMo = inverse(ctx_.frame_pose(geometry_.body, request.at)) * ctx_.frame_pose(object_, request.at);
+    return *cMb * bMo;
+  }
+
   const sdk::Context& ctx_;
   std::string object_;
   Translation translation_;
   Rotation rotation_;
+  RenderedOptions options_;
+  bool ippe_;
+  // rendered mode
+  sdk::TargetGeometry geometry_;
+  std::optional<IdealCamera> camera_;
+  std::optional<DotTracker> tracker_;
+  std::optional<Pose> last_current_, last_desired_;  // the last estimates of c^Mb, for the iterative PnP
+  Pose cdMo_ = Pose::Identity();                     // c*^Mo estimated from the desired image
 };
 
 }  // namespace
@@ -107,4 +173,8 @@ SERVOSIM_SENSOR_PLUGIN(servosim::sensors::Pose3d, "pose3d", "1.0",
                                              "or none"),
                        SERVOSIM_PARAM_CHOICE("rotation", "cstar_R_c", "cstar_R_c|c_R_cstar|none",
                                              "rotation part: cstar_R_c (thetaU of c*Rc [6.45]), c_R_cstar "
-                                             "(thetaU of cRc* [6.49]) or none"));
+                                             "(thetaU of cRc* [6.49]) or none"),
+                       SERVOSIM_PARAM_STRING("target", "", "rendered: the points target whose dots give the pose"),
+                       SERVOSIM_PARAM_CHOICE("pnp", "ippe", "ippe|iterative",
+                                             "rendered: solvePnP's method: ippe (planar targets) or iterative"),
+                       SERVOSIM_RENDERED_MODE_PARAMS);

@@ -39,3 +39,17 @@ add_executable(ray_bench ray_bench.cpp)
 target_link_libraries(ray_bench PRIVATE servosim_host servosim_world servosim_scene benchmark::benchmark PkgConfig::BULLET)
 servosim_defaults(ray_bench)
 add_dependencies(ray_bench proximity regulator)
+
+# Rendering (tests/bench/render_bench.cpp): a bare EGL program drawing the
+# square scene's triangles beside servosim's renderer, the rendered dots
+# found in its image, and a whole rendered 4-point run's real-time factor.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BENCH_EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(BENCH_OPENGL REQUIRED IMPORTED_TARGET opengl)
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE servosim_host servosim_world servosim_scene servosim_render servosim_vision
+                      benchmark::benchmark PkgConfig::BENCH_EGL PkgConfig::BENCH_OPENGL)
+target_compile_definitions(render_bench PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(render_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+servosim_defaults(render_bench)
+add_dependencies(render_bench camera_points regulator)

@@ -1,5 +1,5 @@
 // The benches' main(): runs the benchmarks as BENCHMARK_MAIN() does, then
-// prints one servosim / reference line (the reference: ViSP, raw Bullet) per
+// prints one servosim / reference line (the reference: ViSP, raw Bullet, a bare EGL program) per
 // pair of benchmarks that both ran, from
 // the median of the repetitions (the single run without repetitions). The
 // ratio is of CPU time per unit of work (an evaluation; a loop iteration,
@@ -25,7 +25,7 @@ namespace servosim::bench {
 struct RatioPair {
   std::string what;
   std::string ours;
-  std::string reference;  // the same work done by the reference (ViSP, raw Bullet)
+  std::string reference;  // the same work done by the reference (ViSP, raw Bullet, bare EGL)
   std::string rate;
 };
 
@@ -66,7 +66,8 @@ class CollectingReporter : public benchmark::ConsoleReporter {
       double ours = 0.0, reference = 0.0;
       if (!seconds_of(p.ours, ours) || !seconds_of(p.reference, reference)) continue;
       if (!header) {
-        std::printf("\nservosim / the reference (ViSP, raw Bullet), median CPU time per unit of work "
+        std::printf("\nservosim / the reference (ViSP, raw Bullet, bare EGL), median time per unit of work "
+                    "(CPU time, or 1 / the rate the benchmark counts) "
                     "(below 1: servosim faster):\n");
         header = true;
       }

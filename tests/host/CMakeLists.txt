@@ -30,6 +30,7 @@ servosim_host_test(seams_test camera_points camera_sphere regulator hybrid host_
 servosim_host_test(host_stages_test camera_points regulator host_fixture_faulty_sensor)
 servosim_host_test(outputs_test servosim camera_points tracking regulator host_fixture_faulty_controller)
 servosim_host_test(moments_normalized_test camera_moments regulator)
+servosim_host_test(rendered_features_test camera_lines camera_moments camera_sphere regulator)
 
 # Whole runs against ViSP itself (cmake/ViSPReference.cmake): the same task in
 # vpServo + vpSimulatorCamera and in servosim, iteration by iteration.
@@ -55,3 +56,6 @@ find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 servosim_host_test(preview_test servosim)
 target_link_libraries(host_preview_test PRIVATE servosim_render opencv_core opencv_imgcodecs)
 target_include_directories(host_preview_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The closed loop through pixels: the sensors' rendered mode in whole runs.
+servosim_host_test(rendered_scenes_test camera_points pose3d regulator)

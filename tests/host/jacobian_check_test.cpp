@@ -13,6 +13,7 @@
 #include <string>
 
 #include "run_servosim.hpp"
+#include "egl_skip.hpp"
 #include "servosim/host/jacobian_check.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/simulation.hpp"
@@ -60,7 +61,13 @@ TEST(JacobianCheck, EveryShippedSceneMatchesAtBothPoses) {
     if (entry.path().extension() != ".yaml") continue;
     ++scenes;
     SCOPED_TRACE(entry.path().filename().string());
-    const host::JacobianReport report = check(scene::load_scene(entry.path().string()));
+    scene::Scene shipped = scene::load_scene(entry.path().string());
+    // A sensor measuring from pixels is not checked (its s moves in the
+    // pixels' steps, RenderedSensorsAreNotChecked): its ideal mode is.
+    for (scene::Sensor& sensor : shipped.sensors)
+      for (scene::PluginParam& p : sensor.params)
+        if (p.key == "mode") p.value = "ideal";
+    const host::JacobianReport report = check(shipped);
     const std::string text = host::format_jacobian_report(report);
     EXPECT_FALSE(report.failed()) << text;
     EXPECT_TRUE(report.complete()) << text;
@@ -74,6 +81,19 @@ TEST(JacobianCheck, EveryShippedSceneMatchesAtBothPoses) {
     EXPECT_NE(text.find("verdict: PASS"), std::string::npos) << text;
   }
   EXPECT_GE(scenes, 11);
+}
+
+TEST(JacobianCheck, RenderedSensorsAreNotChecked) {
+  SERVOSIM_SKIP_WITHOUT_RENDERER();  // setting the run up measures s* from a rendered image
+  const host::JacobianReport report = check(scene::load_scene(kScenes + "square_ibvs_rendered.yaml"));
+  const std::string text = host::format_jacobian_report(report);
+  EXPECT_FALSE(report.failed()) << text;
+  EXPECT_FALSE(report.complete()) << text;
+  ASSERT_FALSE(report.checks.empty());
+  for (const host::SensorCheck& c : report.checks) {
+    EXPECT_EQ(c.outcome, CheckOutcome::NotChecked) << text;
+    EXPECT_NE(c.problem.find("measured from rendered pixels (mode: rendered)"), std::string::npos) << c.problem;
+  }
 }
 
 TEST(JacobianCheck, AWrongEntryOfLTrueFailsAndIsNamed) {

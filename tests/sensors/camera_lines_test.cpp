@@ -81,7 +81,10 @@ VectorX expected_s(const FakeSensorHost& host, const Pose& wMo, const Pose& wMc,
 }
 
 TEST(CameraLinesPlugin, DescriptorDeclaresItsParameters) {
-  expect_descriptor(plugin(), "camera_lines", {{"target", kRequired}, {"depth", "current"}, {"depth_value"}});
+  expect_descriptor(plugin(), "camera_lines",
+                    {{"target", kRequired}, {"depth", "current"}, {"depth_value"},
+                     {"mode", "ideal", SERVOSIM_PARAM_CHOICE}, {"threshold", "-1"}, {"gate", "15"}, {"min_dot_area", "4"},
+                     {"pixel_noise", "0"}, {"blur", "0"}, {"centroid_noise", "0"}});
 }
 
 TEST(CameraLinesPlugin, DimensionNamesAndPeriods) {

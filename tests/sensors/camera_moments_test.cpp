@@ -231,7 +231,9 @@ TEST(CameraMomentsPlugin, DescriptorDeclaresItsParameters) {
                      {"depth", "current"},
                      {"depth_value"},
                      {"features", "[a, xg, yg, alpha]", SERVOSIM_PARAM_STRING_LIST},
-                     {"moments", "[]"}});
+                     {"moments", "[]"},
+                     {"mode", "ideal", SERVOSIM_PARAM_CHOICE}, {"threshold", "-1"}, {"gate", "15"}, {"min_dot_area", "4"},
+                     {"pixel_noise", "0"}, {"blur", "0"}, {"centroid_noise", "0"}});
 }
 
 TEST(CameraMomentsPlugin, DimensionNamesAndPeriods) {

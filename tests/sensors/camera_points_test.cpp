@@ -18,7 +18,14 @@
 // - the rows declare their image points (x and y of point i, units);
 // - points leaving the image or behind the camera are invalid rows; refused
 //   parameters, with their messages.
+// - mode: rendered (ABI 2.3 camera_image), on images drawn here (dark discs,
+//   their coverage integrated on 16 x 16 sub-pixels): s is the dots'
+//   centroids read through the model, found near the exact projection and
+//   then followed; a missing dot is an invalid point; the depth image gives
+//   L-hat's Z; a host without the service is refused with a message.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include <string>
 #include <vector>
@@ -92,11 +99,11 @@ Eigen::Matrix<double, 2, 6> point_matrix(double x, double y, double Z) {
 
 TEST(CameraPointsPlugin, DescriptorDeclaresItsParameters) {
   expect_descriptor(plugin(), "camera_points",
-                    {{"target", kRequired},
-                     {"depth", "current", SERVOSIM_PARAM_CHOICE},
-                     {"depth_value", "1.0", SERVOSIM_PARAM_NUMBER},
-                     {"units", "normalized", SERVOSIM_PARAM_CHOICE},
-                     {"desired_target", ""}});
+                    with_rendered_mode({{"target", kRequired},
+                                        {"depth", "current", SERVOSIM_PARAM_CHOICE},
+                                        {"depth_value", "1.0", SERVOSIM_PARAM_NUMBER},
+                                        {"units", "normalized", SERVOSIM_PARAM_CHOICE},
+                                        {"desired_target", ""}}));
 }
 
 // The rows say what they are: x and y of image point i, in their units.
@@ -244,6 +251,132 @@ TEST(CameraPointsPlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "square"}, {"desired_target", "nothing"}}, "camera_points: parameter 'desired_target': no target "
                                                               "'nothing'"},
   });
+}
+
+// --- rendered mode ---------------------------------------------------------
+
+// An image of the camera of `host` (1280 x 960): a light grey surface, dark
+// discs of radius_px centred at `dots` (pixels), each pixel's grey level the
+// exact mean over 16 x 16 sub-pixels; depth Z everywhere.
+testkit::FakeHost::Image dots_image(const FakeSensorHost& host, const std::vector<Eigen::Vector2d>& dots,
+                                    double radius_px, float Z) {
+  testkit::FakeHost::Image im;
+  im.width = host.truth.width;
+  im.height = host.truth.height;
+  const auto n = static_cast<std::size_t>(im.width * im.height);
+  im.rgb.assign(3 * n, 200);
+  im.depth.assign(n, Z);
+  im.segmentation.assign(n, 1);
+  for (const Eigen::Vector2d& c : dots) {
+    const int u0 = static_cast<int>(std::floor(c.x() - radius_px - 1)), u1 = static_cast<int>(std::ceil(c.x() + radius_px + 1));
+    const int v0 = static_cast<int>(std::floor(c.y() - radius_px - 1)), v1 = static_cast<int>(std::ceil(c.y() + radius_px + 1));
+    for (int v = std::max(0, v0); v <= std::min(im.height - 1, v1); ++v)
+      for (int u = std::max(0, u0); u <= std::min(im.width - 1, u1); ++u) {
+        int inside = 0;
+        for (int a = 0; a < 16; ++a)
+          for (int b = 0; b < 16; ++b) {
+            const double du = u - 0.5 + (a + 0.5) / 16.0 - c.x(), dv = v - 0.5 + (b + 0.5) / 16.0 - c.y();
+            inside += du * du + dv * dv <= radius_px * radius_px ? 1 : 0;
+          }
+        const double grey = 200.0 - (200.0 - 10.0) * inside / 256.0;
+        for (int ch = 0; ch < 3; ++ch) im.rgb[3 * (static_cast<std::size_t>(v) * im.width + u) + ch] = static_cast<uint8_t>(std::lround(grey));
+      }
+  }
+  return im;
+}
+
+// The true pixels of the square's points seen from the scene's camera.
+std::vector<Eigen::Vector2d> true_pixels(const FakeSensorHost& host, const Pose& wMc) {
+  std::vector<Eigen::Vector2d> px;
+  for (const Vector3& p : kPoints) {
+    const Vector3 X = inverse(wMc) * host.current.at("object") * p;
+    px.emplace_back(host.truth.cx + host.truth.fx * X.x() / X.z(), host.truth.cy + host.truth.fy * X.y() / X.z());
+  }
+  return px;
+}
+
+Params rendered_params(const std::string& units = "normalized") {
+  Params p = params(units);
+  p.emplace_back("mode", "rendered");
+  return p;
+}
+
+TEST(CameraPointsPlugin, RenderedModeMeasuresTheDotsInTheImage) {
+  FakeSensorHost host;
+  add_targets(host);
+  const Pose wMc = pose_at(Vector3(0.01, -0.02, -1.0));
+  host.set_scene(Pose::Identity(), wMc, wMc);
+  // The dots drawn 0.4 px and -0.3 px off the projection: s is what the
+  // image shows, not the geometry.
+  std::vector<Eigen::Vector2d> dots = true_pixels(host, wMc);
+  for (auto& d : dots) d += Eigen::Vector2d(0.4, -0.3);
+  host.current_images["camera"] = dots_image(host, dots, 6.0, 0.9f);
+  for (const char* units : {"normalized", "pixels"}) {
+    SCOPED_TRACE(units);
+    const bool pixels = std::string(units) == "pixels";
+    const SensorInstance sensor(plugin(), host, rendered_params(units));
+    const Measurement m = sensor.measure(SERVOSIM_AT_CURRENT);
+    ASSERT_EQ(m.status, SERVOSIM_OK) << m.error;
+    ASSERT_TRUE(m.all_valid());
+    EXPECT_FALSE(m.has_L_true);
+    for (std::size_t i = 0; i < dots.size(); ++i) {
+      const Eigen::Vector2d want =
+          pixels ? dots[i] : Eigen::Vector2d((dots[i].x() - host.model.cx) / host.model.fx, (dots[i].y() - host.model.cy) / host.model.fy);
+      const double tol = 0.02 * (pixels ? 1.0 : 1.0 / host.truth.fx);  // 0.02 px
+      EXPECT_NEAR(m.s(2 * i), want.x(), tol) << "point " << i;
+      EXPECT_NEAR(m.s(2 * i + 1), want.y(), tol) << "point " << i;
+      if (!pixels) {  // L-hat at the measured point with the depth image's Z [6.16]
+        const Eigen::Matrix<double, 2, 6> L = point_matrix(m.s(2 * i), m.s(2 * i + 1), 0.9);
+        EXPECT_LT((m.L_hat.middleRows<2>(2 * i) - L).cwiseAbs().maxCoeff(), 1e-6);
+      }
+    }
+  }
+}
+
+TEST(CameraPointsPlugin, RenderedModeFollowsTheDotsAndReportsAMissingOneInvalid) {
+  FakeSensorHost host;
+  add_targets(host);
+  const Pose wMc = pose_at(Vector3(0.0, 0.0, -1.0));
+  host.set_scene(Pose::Identity(), wMc, wMc);
+  std::vector<Eigen::Vector2d> dots = true_pixels(host, wMc);
+  host.current_images["camera"] = dots_image(host, dots, 6.0, 1.0f);
+  const SensorInstance sensor(plugin(), host, rendered_params("pixels"));
+  ASSERT_EQ(sensor.measure(SERVOSIM_AT_CURRENT).status, SERVOSIM_OK);
+  // The dots move 5 px in the image while the geometry stays: followed from
+  // where they were, not from the projection.
+  for (auto& d : dots) d += Eigen::Vector2d(5.0, 3.0);
+  host.current_images["camera"] = dots_image(host, dots, 6.0, 1.0f);
+  Measurement m = sensor.measure(SERVOSIM_AT_CURRENT);
+  ASSERT_EQ(m.status, SERVOSIM_OK) << m.error;
+  ASSERT_TRUE(m.all_valid());
+  for (std::size_t i = 0; i < dots.size(); ++i) EXPECT_NEAR(m.s(2 * i), dots[i].x(), 0.02);
+  // Dot 2 gone (hidden): its point is invalid, the others still measured.
+  std::vector<Eigen::Vector2d> three = dots;
+  three.erase(three.begin() + 2);
+  host.current_images["camera"] = dots_image(host, three, 6.0, 1.0f);
+  m = sensor.measure(SERVOSIM_AT_CURRENT);
+  ASSERT_EQ(m.status, SERVOSIM_OK) << m.error;
+  EXPECT_EQ(m.valid, (std::vector<uint8_t>{1, 1, 1, 1, 0, 0, 1, 1}));
+  // A dot half its size where dot 1 was (half hidden): not taken for it.
+  std::vector<Eigen::Vector2d> with_small = {dots[0], dots[2], dots[3]};
+  testkit::FakeHost::Image im = dots_image(host, with_small, 6.0, 1.0f);
+  const testkit::FakeHost::Image small = dots_image(host, {dots[1]}, 3.0, 1.0f);
+  for (std::size_t b = 0; b < im.rgb.size(); ++b) im.rgb[b] = std::min(im.rgb[b], small.rgb[b]);
+  host.current_images["camera"] = im;
+  m = sensor.measure(SERVOSIM_AT_CURRENT);
+  ASSERT_EQ(m.status, SERVOSIM_OK) << m.error;
+  EXPECT_EQ(m.valid, (std::vector<uint8_t>{1, 1, 0, 0, 1, 1, 1, 1}));
+}
+
+TEST(CameraPointsPlugin, RenderedModeNeedsTheCameraImageService) {
+  FakeSensorHost host;
+  add_targets(host);
+  host.set_scene(Pose::Identity(), pose_at(Vector3(0, 0, -1)), pose_at(Vector3(0, 0, -1)));
+  host.raw().struct_size = SERVOSIM_FIELD_END(servosim_host, cast_ray);  // a 2.2 host
+  const SensorInstance sensor(plugin(), host, rendered_params());
+  const Measurement m = sensor.measure(SERVOSIM_AT_CURRENT);
+  EXPECT_NE(m.status, SERVOSIM_OK);
+  EXPECT_NE(m.error.find("no 'camera_image' service"), std::string::npos) << m.error;
 }
 
 }  // namespace

@@ -84,7 +84,10 @@ Eigen::Vector3d limb_polygon_moments(const FakeSensorHost& host, const Vector3& 
 }
 
 TEST(CameraSpherePlugin, DescriptorDeclaresItsParameters) {
-  expect_descriptor(plugin(), "camera_sphere", {{"target", kRequired}, {"depth", "current"}, {"depth_value"}});
+  expect_descriptor(plugin(), "camera_sphere",
+                    {{"target", kRequired}, {"depth", "current"}, {"depth_value"},
+                     {"mode", "ideal", SERVOSIM_PARAM_CHOICE}, {"threshold", "-1"}, {"gate", "15"}, {"min_dot_area", "4"},
+                     {"pixel_noise", "0"}, {"blur", "0"}, {"centroid_noise", "0"}});
 }
 
 TEST(CameraSpherePlugin, DimensionNamesAndPeriods) {
@@ -230,6 +233,66 @@ TEST(CameraSpherePlugin, BadParametersAreRefusedWithAMessage) {
       {{{"target", "ball"}, {"depth", "constant"}, {"depth_value", "0"}}, "parameter 'depth_value' of plugin 'camera_sphere': expected a number > 0, got '0'"},
       {{{"target", "ball"}, {"radius", "1"}}, "unknown parameter 'radius'"},
   });
+}
+
+// mode: rendered on a synthetic segmentation image: the pixels whose centre
+// lies inside the exact image ellipse (the tangent cone (X0 . p)^2 >= K |p|^2,
+// p = (x, y, 1)) carry the sphere's id. s against the ideal one: a within
+// 0.3 %, xg, yg within 2e-4 (a pixel's sampling: 1 px = 2e-3 here); L_hat,
+// whose limb plane comes from the centre recovered from (a, xg, yg) and R,
+// against the ideal L_hat: each row within 2 % of its largest entry.
+TEST(CameraSpherePlugin, RenderedMatchesIdealOnASegmentationImage) {
+  const auto scenes = viewing_scenes(703);
+  int compared = 0;
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    SCOPED_TRACE("scene " + std::to_string(k));
+    FakeSensorHost host;
+    add_targets(host);
+    host.targets["ball"].segmentation_id = 7;
+    host.set_scene(scenes[k]);
+    const sdk::CameraModel& cam = host.truth;
+    for (const bool desired : {false, true}) {
+      const Pose cMo = inverse(desired ? scenes[k].wMcd : scenes[k].wMc) * scenes[k].wMo;
+      const Vector3 X0 = cMo * kCentre;
+      const double K = X0.squaredNorm() - kRadius * kRadius;
+      testkit::FakeHost::Image im;
+      im.width = cam.width;
+      im.height = cam.height;
+      const std::size_t n = static_cast<std::size_t>(cam.width) * cam.height;
+      im.rgb.assign(3 * n, 160);
+      im.depth.assign(n, 1.0f);
+      im.segmentation.assign(n, 0);
+      for (int v = 0; v < cam.height; ++v)
+        for (int u = 0; u < cam.width; ++u) {
+          const Vector3 p((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+          const double d = X0.dot(p);
+          if (d > 0.0 && d * d >= K * p.squaredNorm()) im.segmentation[static_cast<std::size_t>(v) * cam.width + u] = 7;
+        }
+      (desired ? host.desired_images : host.current_images)["camera"] = std::move(im);
+    }
+    const SensorInstance ideal(plugin(), host, params());
+    Params rendered_params = params();
+    rendered_params.push_back({"mode", "rendered"});
+    const SensorInstance rendered(plugin(), host, rendered_params);
+    for (const int32_t at : {SERVOSIM_AT_DESIRED, SERVOSIM_AT_CURRENT}) {
+      const Measurement want = ideal.measure(at, false);
+      const Measurement got = rendered.measure(at, false);
+      ASSERT_TRUE(got.ok()) << got.error;
+      if (!want.ok()) {  // the ellipse leaves the image: the rendered rows are invalid
+        EXPECT_FALSE(got.all_valid());
+        continue;
+      }
+      if (!got.all_valid()) continue;  // the region touches the border (the ideal test is on its bounding box)
+      ++compared;
+      EXPECT_NEAR(got.s(0), want.s(0), 3e-3 * want.s(0));
+      EXPECT_NEAR(got.s(1), want.s(1), 2e-4);
+      EXPECT_NEAR(got.s(2), want.s(2), 2e-4);
+      for (int r = 0; r < 3; ++r)
+        EXPECT_LT((got.L_hat.row(r) - want.L_hat.row(r)).norm(), 2e-2 * want.L_hat.row(r).cwiseAbs().maxCoeff())
+            << "row " << r << ": rendered " << got.L_hat.row(r) << ", ideal " << want.L_hat.row(r);
+    }
+  }
+  EXPECT_GT(compared, 10);
 }
 
 }  // namespace

@@ -82,7 +82,12 @@ MatrixX expected_L(const Combination& c, const Pose& wMo, const Pose& wMc, const
 }
 
 TEST(Pose3dPlugin, DescriptorDeclaresItsParameters) {
-  expect_descriptor(plugin(), "pose3d", {{"object", kRequired}, {"translation", "c_t_o"}, {"rotation", "cstar_R_c"}});
+  expect_descriptor(plugin(), "pose3d",
+                    with_rendered_mode({{"object", kRequired},
+                                        {"translation", "c_t_o"},
+                                        {"rotation", "cstar_R_c"},
+                                        {"target", ""},
+                                        {"pnp", "ippe", SERVOSIM_PARAM_CHOICE}}));
 }
 
 TEST(Pose3dPlugin, DimensionAndFeatureNames) {

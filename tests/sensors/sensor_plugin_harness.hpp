@@ -207,6 +207,20 @@ struct DeclaredParam {
   std::optional<int32_t> type = std::nullopt;
 };
 
+// A camera sensor's own parameters followed by those of rendered mode
+// (SERVOSIM_RENDERED_MODE_PARAMS, sensors/common/rendered_points.hpp).
+inline std::vector<DeclaredParam> with_rendered_mode(std::vector<DeclaredParam> own) {
+  for (const DeclaredParam& p : std::vector<DeclaredParam>{{"mode", "ideal", SERVOSIM_PARAM_CHOICE},
+                                                           {"threshold", "-1", SERVOSIM_PARAM_NUMBER},
+                                                           {"gate", "15", SERVOSIM_PARAM_NUMBER},
+                                                           {"min_dot_area", "4", SERVOSIM_PARAM_NUMBER},
+                                                           {"pixel_noise", "0", SERVOSIM_PARAM_NUMBER},
+                                                           {"blur", "0", SERVOSIM_PARAM_NUMBER},
+                                                           {"centroid_noise", "0", SERVOSIM_PARAM_NUMBER}})
+    own.push_back(p);
+  return own;
+}
+
 inline void expect_descriptor(const servosim_plugin& p, const char* name, const std::vector<DeclaredParam>& params) {
   EXPECT_STREQ(p.name, name);
   EXPECT_EQ(p.kind, SERVOSIM_KIND_SENSOR);

@@ -953,5 +953,38 @@ TEST(ImageMoments, FixedSizeVerticesAccepted) {
   EXPECT_EQ(M.orientation(), Mv.orientation());
 }
 
+// A region built from its raw moments (as measured from pixels) is the
+// region: the pentagon's raw moments through of_region give the same
+// centred moments, features and interaction matrices as of_polygon.
+TEST(ImageMoments, RegionFromRawMomentsIsThePolygonsRegion) {
+  Eigen::Matrix2Xd v(2, 5);
+  v << -0.12, 0.1, 0.15, 0.02, -0.1, -0.08, -0.11, 0.05, 0.14, 0.09;
+  const int order = 5;
+  const Moments P = Moments::of_polygon(v, order);
+  std::vector<double> raw;
+  for (int d = 0; d <= order; ++d)
+    for (int j = 0; j <= d; ++j) raw.push_back(P.m(d - j, j));
+  const Moments R = Moments::of_region(raw, order);
+  EXPECT_EQ(R.kind(), MomentKind::Region);
+  const InverseDepthPlane plane{0.1, -0.2, 1.3};
+  for (int d = 0; d <= order - 1; ++d)
+    for (int j = 0; j <= d; ++j) {
+      EXPECT_NEAR(R.mu(d - j, j), P.mu(d - j, j), 1e-15) << d - j << j;
+      EXPECT_LT((R.interaction_m(d - j, j, plane) - P.interaction_m(d - j, j, plane)).cwiseAbs().maxCoeff(), 1e-15);
+    }
+  EXPECT_EQ(R.area(), P.area());
+  EXPECT_NEAR(R.orientation(), P.orientation(), 1e-14);
+  EXPECT_LT((R.area_centroid_feature(plane).L - P.area_centroid_feature(plane).L).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_LT((R.orientation_feature(plane).L - P.orientation_feature(plane).L).cwiseAbs().maxCoeff(), 1e-12);
+  // Refused: a wrong count, a non-finite value, no area.
+  EXPECT_THROW(Moments::of_region(std::vector<double>(raw.begin(), raw.end() - 1), order), std::invalid_argument);
+  std::vector<double> bad = raw;
+  bad[3] = std::nan("");
+  EXPECT_THROW(Moments::of_region(bad, order), std::invalid_argument);
+  bad = raw;
+  bad[0] = 0.0;
+  EXPECT_THROW(Moments::of_region(bad, order), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace servosim

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "servosim/host/camera_images.hpp"
+#include "servosim/render/renderer.hpp"
 #include "servosim/world/world.hpp"
 
 namespace servosim::host {
@@ -87,6 +89,8 @@ servosim_status target_geometry_service(void* ctx, const char* name, servosim_ge
     g.xyz = t->points.empty() ? nullptr : t->points.front().data();  // Vector3 is 3 packed doubles
     g.radius = t->radius;
     g.body = t->body.c_str();
+    g.segmentation_id =
+        target_segmentation_id(*s->world().world, *s->world().scene, static_cast<std::size_t>(t - s->world().scene->targets.data()));
     s->note_observed(t->body);
     write_fitting(g, out);
     return SERVOSIM_OK;
@@ -110,6 +114,7 @@ servosim_status camera_model_service(void* ctx, const char* name, int32_t truth,
     m.fy = K.fy;
     m.cx = K.cx;
     m.cy = K.cy;
+    for (std::size_t i = 0; i < 5; ++i) m.distortion[i] = K.distortion[i];
     write_fitting(m, out);
     return SERVOSIM_OK;
   } catch (...) {
@@ -144,6 +149,55 @@ servosim_status cast_ray_service(void* ctx, const servosim_ray* ray, servosim_ra
   }
 }
 
+// Says why a render failed, once per run, among the run's messages (the
+// plugin sees SERVOSIM_ERROR only).
+void note_render_failure(const ServiceWorld& w, const std::string& why) {
+  if (w.messages == nullptr) return;
+  const std::string text = "rendering failed: " + why;
+  for (const std::string& m : *w.messages)
+    if (m == text) return;
+  if (w.messages->size() < w.max_messages) w.messages->push_back(text);
+}
+
+servosim_status camera_image_service(void* ctx, const char* name, int32_t at, servosim_camera_image* out) noexcept {
+  const InstanceServices* s = services_of(ctx);
+  if (s == nullptr || out == nullptr || out->struct_size < SERVOSIM_FIELD_END(servosim_camera_image, segmentation_stride) ||
+      (at != SERVOSIM_AT_CURRENT && at != SERVOSIM_AT_DESIRED))
+    return SERVOSIM_BAD_PARAMETER;
+  try {
+    const scene::Scene& scene = *s->world().scene;
+    const scene::Camera* c = scene.find_camera(name == nullptr ? s->frame_name() : std::string(name));
+    if (c == nullptr) return SERVOSIM_BAD_PARAMETER;
+    if (s->world().images == nullptr) return SERVOSIM_ERROR;
+    const render::Frame& f = s->world().images->frame(static_cast<std::size_t>(c - scene.cameras.data()),
+                                                      at == SERVOSIM_AT_DESIRED ? Configuration::Desired
+                                                                                : Configuration::Current);
+    servosim_camera_image im{};
+    im.struct_size = sizeof im;
+    im.width = f.colour.width;
+    im.height = f.colour.height;
+    im.colour_format = SERVOSIM_PIXEL_RGB8;
+    im.colour = f.colour.pixels.data();
+    im.colour_stride = static_cast<int64_t>(f.colour.stride);
+    im.depth_format = SERVOSIM_PIXEL_DEPTH_F32;
+    im.depth = f.depth.pixels.data();
+    im.depth_stride = static_cast<int64_t>(f.depth.stride * sizeof(float));
+    im.segmentation_format = SERVOSIM_PIXEL_ID_U32;
+    im.segmentation = f.segmentation.pixels.data();
+    im.segmentation_stride = static_cast<int64_t>(f.segmentation.stride * sizeof(std::uint32_t));
+    write_fitting(im, out);
+    return SERVOSIM_OK;
+  } catch (const render::RenderError& e) {
+    try {
+      note_render_failure(s->world(), e.what());
+    } catch (...) {
+    }
+    return SERVOSIM_ERROR;
+  } catch (...) {
+    return SERVOSIM_ERROR;
+  }
+}
+
 }  // namespace
 
 InstanceServices::InstanceServices(const ServiceWorld& world, int frame, std::string frame_name)
@@ -157,6 +211,7 @@ InstanceServices::InstanceServices(const ServiceWorld& world, int frame, std::st
   table_.target_geometry = target_geometry_service;
   table_.camera_model = camera_model_service;
   table_.cast_ray = cast_ray_service;
+  table_.camera_image = camera_image_service;
 }
 
 }  // namespace servosim::host

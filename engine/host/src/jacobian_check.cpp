@@ -61,6 +61,16 @@ SensorCheck check_one(Simulation::Impl& impl, std::size_t i, CheckedAt at, const
   c.names = slot.names;
   c.at = at;
 
+  // A sensor that measures from rendered pixels has no derivative at h:
+  // its s moves in steps of the pixels' quantization (docs/design.md, "Rendering").
+  for (const scene::PluginParam& p : slot.spec->params)
+    if (p.key == "mode" && p.value == "rendered") {
+      std::ostringstream os;
+      os << "measured from rendered pixels (mode: rendered): its finite differences at h = " << options.step
+         << " are the pixels' quantization, not L; check the scene in mode: ideal";
+      c.problem = os.str();
+      return c;
+    }
   const auto measure = [&]() {
     return stack.measure_slot(i, SERVOSIM_AT_CURRENT, SERVOSIM_FOR_S, -1, impl.time, true);
   };

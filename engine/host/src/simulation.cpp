@@ -36,6 +36,7 @@ Simulation::Impl::Impl(std::shared_ptr<const Model> m)
     : model(std::move(m)),
       scene(model->scene()),
       world(model->world()),
+      images(scene, world),
       plant_owner(make_plant(world, world.frame_index(model->control_frame()))),
       plant(*plant_owner),
       services(make_services()),
@@ -61,6 +62,7 @@ ServiceWorld Simulation::Impl::make_services() {
   w.time = &time;
   w.messages = &result.messages;
   w.dropped_messages = &result.dropped_messages;
+  w.images = &images;
   return w;
 }
 
@@ -333,18 +335,21 @@ bool Simulation::Impl::iterate() {
     contact_iterations += contacts.empty() ? 0 : 1;
   }
   log_row();
+
+  // --- stop checks, then the motion
+  std::optional<StopRequest> stopped;
   if (scene.stop.on_collision && !contacts.empty()) {
     const world::Contact& first = contacts.front();
     std::ostringstream os;
     os << "robot '" << first.robot << "' link '" << first.link << "' touches body '" << first.body << "' at iteration "
        << iteration << " (depth " << first.depth << " m at (" << first.point_world.transpose() << ") m"
        << (contacts.size() > 1 ? ", and " + std::to_string(contacts.size() - 1) + " more contact(s)" : "") << ")";
-    stop({output::stop_reason::collision, os.str()});
-    return false;
+    stopped = StopRequest{output::stop_reason::collision, os.str()};
+  } else {
+    stopped = stop_rules.after_control(iteration, error_norm, v.norm(), applied_lambda);
   }
-
-  // --- stop checks, then the motion
-  if (auto stopped = stop_rules.after_control(iteration, error_norm, v.norm(), applied_lambda)) {
+  if (observer) observer(iteration, stopped.has_value());
+  if (stopped) {
     stop(*stopped);
     return false;
   }
@@ -404,6 +409,12 @@ void Simulation::stream_rows_to(output::LogStream* stream, std::size_t keep_rows
   impl_->stream = stream;
   impl_->result.log.set_row_limit(keep_rows);
 }
+
+void Simulation::on_iteration(std::function<void(std::int64_t iteration, bool last)> observer) {
+  impl_->observer = std::move(observer);
+}
+CameraImages& Simulation::camera_images() { return impl_->images; }
+const std::vector<double>& Simulation::last_row() const { return impl_->row; }
 
 const RunResult& Simulation::result() const { return impl_->result; }
 const VectorX& Simulation::s() const { return impl_->sensors.s(); }

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
 
+#include "servosim/host/camera_images.hpp"
 #include "servosim/host/host_services.hpp"
 #include "servosim/host/plant.hpp"
 #include "servosim/host/sensor_stack.hpp"
@@ -24,6 +26,7 @@ struct Simulation::Impl {
   RunResult result;
   double time = 0.0;  // iteration x control period
   world::World world;
+  CameraImages images;  // rendered when a sensor or the run's frames ask
   std::unique_ptr<Plant> plant_owner;  // the arm carrying the camera, or the free-flying camera
   Plant& plant;
   ServiceWorld services;
@@ -52,6 +55,7 @@ struct Simulation::Impl {
   std::vector<double> row;  // the iteration's log row
   bool row_kept = true;     // the last row is in result.log (a row-limited log keeps some only)
   output::LogStream* stream = nullptr;
+  std::function<void(std::int64_t, bool)> observer;  // called once an iteration is logged
 
   explicit Impl(std::shared_ptr<const Model> m);
   ServiceWorld make_services();

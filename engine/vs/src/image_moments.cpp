@@ -280,6 +280,19 @@ Moments Moments::of_points(const std::vector<Eigen::Vector2d>& points, int order
       Eigen::Map<const Eigen::Matrix2Xd>(points.front().data(), 2, static_cast<Eigen::Index>(points.size())), order);
 }
 
+Moments Moments::of_region(const std::vector<double>& raw, int order) {
+  require_order(order);
+  const auto count = static_cast<std::size_t>((order + 1) * (order + 2) / 2);
+  require(raw.size() == count, kWho, "raw moments: expected (order + 1)(order + 2) / 2 values, got",
+          static_cast<double>(raw.size()));
+  for (const double m : raw) require(std::isfinite(m), kWho, "raw moments must be finite, got", m);
+  require(raw.front() > 0.0, kWho, "a region needs an area m00 > 0, got", raw.front());
+  Moments M(MomentKind::Region, order);
+  for (std::size_t k = 0; k < count; ++k) M.m_[k] = raw[k];
+  M.finish();
+  return M;
+}
+
 void Moments::finish() {
   xg_ = m_[index(1, 0)] / m_[0];
   yg_ = m_[index(0, 1)] / m_[0];

@@ -71,6 +71,18 @@
  *        and 2.1 controller) commands the twist `v` as before, which the host
  *        resolves into joint velocities with a damped pseudo-inverse of J; a
  *        2.2 controller in a 2.1 host finds no `n` and commands a twist.
+ *   2.3  (2026-12) Pixels (docs/design.md, "Rendering"). Appended to
+ *        servosim_host: `camera_image`, a camera's rendered colour, depth and
+ *        segmentation images (servosim_camera_image), rendered by the host
+ *        when first asked for in an iteration. Appended to servosim_geometry:
+ *        `segmentation_id`, the id the target's marks carry in segmentation
+ *        images (its element i, a dot or a strip, carries segmentation_id + i;
+ *        0 from a 2.2 host). Appended to servosim_camera_model: `distortion`,
+ *        the Brown radial-tangential coefficients (k1, k2, p1, p2, k3) of the
+ *        true camera or of the controller's model of it (all 0 from a 2.2
+ *        host: no distortion). A 2.2 plugin runs unchanged; a 2.3 plugin in a
+ *        2.2 host finds no camera_image service (the SDK says so) and zero
+ *        distortion.
  *   (version 1, 2026-12: fixed-size structs, sizes had to match exactly.)
  * ---------------------------------------------------------------------------
  *
@@ -98,7 +110,7 @@ extern "C" {
 #endif
 
 #define SERVOSIM_ABI_VERSION 2u
-#define SERVOSIM_ABI_REVISION 2u /* the latest revision this header describes: 2.2 */
+#define SERVOSIM_ABI_REVISION 3u /* the latest revision this header describes: 2.3 */
 #define SERVOSIM_ENTRY_POINT "servosim_plugin_entry"
 
 /* The size of `type` up to and including `field`. */
@@ -201,13 +213,45 @@ typedef struct servosim_geometry {
   const double* xyz;    /* 3 doubles per point */
   double radius;        /* spheres */
   const char* body;     /* the frame the points are expressed in */
+  uint32_t segmentation_id; /* 2.3: the id of the target's first mark (dot, strip, region, sphere) in
+                               segmentation images; mark i has segmentation_id + i */
 } servosim_geometry;
 
 typedef struct servosim_camera_model {
   uint32_t struct_size;  /* set by the plugin before the call */
   int32_t width, height; /* pixels */
   double fx, fy, cx, cy; /* pixels */
+  /* 2.3: Brown radial-tangential distortion (k1, k2, p1, p2, k3), OpenCV's order: the
+   * normalized point x of X/Z is seen at x (1 + k1 r^2 + k2 r^4 + k3 r^6) +
+   * (2 p1 x y + p2 (r^2 + 2 x^2), p1 (r^2 + 2 y^2) + 2 p2 x y), r^2 = x^2 + y^2,
+   * then u = cx + fx x_d. All 0: a pinhole camera. */
+  double distortion[5];
 } servosim_camera_model;
+
+/* 2.3: a camera's images, rendered from the world at the asked configuration
+ * (the host renders a camera once per iteration and configuration, when it
+ * is first asked). Row 0 is the top of the image; the pixel of column i and
+ * row j is centred on (u, v) = (i, j). Every pointer is valid until the
+ * plugin's call that used the service returns. */
+typedef enum servosim_pixel_format {
+  SERVOSIM_PIXEL_RGB8 = 1,      /* 3 x uint8 per pixel, R G B */
+  SERVOSIM_PIXEL_DEPTH_F32 = 2, /* float: Z in metres in the camera frame, +infinity where nothing is seen */
+  SERVOSIM_PIXEL_ID_U32 = 3     /* uint32: the segmentation id of what is seen (0: nothing) */
+} servosim_pixel_format;
+
+typedef struct servosim_camera_image {
+  uint32_t struct_size; /* set by the plugin before the call */
+  int32_t width, height;          /* pixels, those of the camera's true intrinsics */
+  int32_t colour_format;          /* SERVOSIM_PIXEL_RGB8 */
+  const uint8_t* colour;
+  int64_t colour_stride;          /* bytes from one row to the next */
+  int32_t depth_format;           /* SERVOSIM_PIXEL_DEPTH_F32 */
+  const float* depth;
+  int64_t depth_stride;           /* bytes */
+  int32_t segmentation_format;    /* SERVOSIM_PIXEL_ID_U32 */
+  const uint32_t* segmentation;
+  int64_t segmentation_stride;    /* bytes */
+} servosim_camera_image;
 
 /* A ray in the world frame: from origin along direction (any finite non-zero
  * vector; the host normalizes it), up to max_distance (finite, > 0) metres. */
@@ -261,6 +305,12 @@ typedef struct servosim_host {
    * SERVOSIM_BAD_PARAMETER for NULL pointers, a zero or non-finite direction,
    * a non-finite origin or a max_distance that is not finite and > 0. */
   servosim_status (*cast_ray)(void* context, const servosim_ray* ray, servosim_ray_hit* out);
+
+  /* 2.3: the images of a camera (camera == NULL: this instance's own frame,
+   * which must be a camera) at the current or the desired configuration.
+   * SERVOSIM_BAD_PARAMETER for an unknown camera or `at`; SERVOSIM_ERROR when
+   * the host cannot render (no EGL: the log says why). */
+  servosim_status (*camera_image)(void* context, const char* camera, int32_t at, servosim_camera_image* out);
 } servosim_host;
 #define SERVOSIM_HOST_SIZE_2_0 SERVOSIM_FIELD_END(servosim_host, cast_ray)
 

@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -133,11 +134,37 @@ struct TargetGeometry {
   std::vector<Vector3> points;
   double radius = 0.0;
   std::string body;
+  std::uint32_t segmentation_id = 0;  // its first mark's id in segmentation images (0: a 2.2 host)
 };
 
 struct CameraModel {
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pixels
   int width = 0, height = 0;                      // pixels
+  std::array<double, 5> distortion{};             // Brown (k1, k2, p1, p2, k3); zeros: pinhole (ABI 2.3)
+};
+
+// A camera's rendered images (ABI 2.3, servosim_camera_image): views into the
+// host's buffers, valid until the plugin's call that asked returns. Row 0 is
+// the top; pixel (i, j) is centred on (u, v) = (i, j).
+struct CameraImage {
+  int width = 0, height = 0;
+  const std::uint8_t* colour = nullptr;  // RGB8
+  std::size_t colour_stride = 0;         // bytes
+  const float* depth = nullptr;          // Z, m; +inf where nothing is seen
+  std::size_t depth_stride = 0;          // bytes
+  const std::uint32_t* segmentation = nullptr;
+  std::size_t segmentation_stride = 0;   // bytes
+
+  const std::uint8_t* rgb_at(int u, int v) const { return colour + static_cast<std::size_t>(v) * colour_stride + 3 * u; }
+  float depth_at(int u, int v) const {
+    return *reinterpret_cast<const float*>(reinterpret_cast<const char*>(depth) + static_cast<std::size_t>(v) * depth_stride +
+                                           sizeof(float) * u);
+  }
+  std::uint32_t id_at(int u, int v) const {
+    return *reinterpret_cast<const std::uint32_t*>(reinterpret_cast<const char*>(segmentation) +
+                                                   static_cast<std::size_t>(v) * segmentation_stride +
+                                                   sizeof(std::uint32_t) * u);
+  }
 };
 
 struct RayHit {
@@ -199,6 +226,10 @@ class Context {
   // The first hit along `direction` (world frame, any non-zero length) from
   // `origin`, or nullopt when nothing is hit within max_distance.
   std::optional<RayHit> cast_ray(const Vector3& origin, const Vector3& direction, double max_distance) const;
+  // A camera's images at the current or the desired configuration (ABI 2.3);
+  // Error(SERVOSIM_ERROR) naming the reason when the host has no such service
+  // or cannot render.
+  CameraImage camera_image(const std::string& camera = {}, At at = At::Current) const;
 
   // The raw services, for what the SDK does not wrap. May be NULL.
   const servosim_host* host() const { return host_; }
@@ -660,6 +691,7 @@ inline TargetGeometry Context::target_geometry(const std::string& target) const 
   for (int32_t i = 0; i < points; ++i) out.points.emplace_back(g.xyz[3 * i], g.xyz[3 * i + 1], g.xyz[3 * i + 2]);
   out.radius = g.radius;
   out.body = g.body ? g.body : "";
+  if (SERVOSIM_HAS_FIELD(&g, servosim_geometry, segmentation_id)) out.segmentation_id = g.segmentation_id;
   return out;
 }
 
@@ -672,7 +704,10 @@ inline CameraModel Context::camera(const std::string& camera, int32_t truth) con
     service_failed(std::string(truth ? "true_camera_model(" : "camera_model(") +
                        (camera.empty() ? std::string("own frame") : "'" + camera + "'") + ")",
                    status);
-  return CameraModel{m.fx, m.fy, m.cx, m.cy, m.width, m.height};
+  CameraModel out{m.fx, m.fy, m.cx, m.cy, m.width, m.height, {}};
+  if (SERVOSIM_HAS_FIELD(&m, servosim_camera_model, distortion))  // a 2.2 host leaves the zeros
+    for (int i = 0; i < 5; ++i) out.distortion[static_cast<std::size_t>(i)] = m.distortion[i];
+  return out;
 }
 
 inline CameraModel Context::camera_model(const std::string& camera_name) const { return camera(camera_name, 0); }
@@ -694,6 +729,29 @@ inline std::optional<RayHit> Context::cast_ray(const Vector3& origin, const Vect
   if (status == SERVOSIM_FEATURE_LOST) return std::nullopt;
   if (status != SERVOSIM_OK) service_failed("cast_ray", status);
   return RayHit{h.distance, Vector3(h.normal[0], h.normal[1], h.normal[2])};
+}
+
+inline CameraImage Context::camera_image(const std::string& camera, At at) const {
+  const auto fn = SERVOSIM_SDK_SERVICE_(camera_image);
+  servosim_camera_image im{};
+  im.struct_size = sizeof(im);
+  const int32_t status = fn(host_->context, camera.empty() ? nullptr : camera.c_str(), static_cast<int32_t>(at), &im);
+  if (status != SERVOSIM_OK)
+    service_failed("camera_image(" + (camera.empty() ? std::string("own frame") : "'" + camera + "'") +
+                       (at == At::Desired ? ", desired)" : ", current)"),
+                   status);
+  if (im.colour_format != SERVOSIM_PIXEL_RGB8 || im.depth_format != SERVOSIM_PIXEL_DEPTH_F32 ||
+      im.segmentation_format != SERVOSIM_PIXEL_ID_U32 || !im.colour || !im.depth || !im.segmentation ||
+      im.width <= 0 || im.height <= 0)
+    throw Error(SERVOSIM_ERROR, "host service camera_image gave images of an unknown format");
+  return CameraImage{im.width,
+                     im.height,
+                     im.colour,
+                     static_cast<std::size_t>(im.colour_stride),
+                     im.depth,
+                     static_cast<std::size_t>(im.depth_stride),
+                     im.segmentation,
+                     static_cast<std::size_t>(im.segmentation_stride)};
 }
 #undef SERVOSIM_SDK_SERVICE_
 

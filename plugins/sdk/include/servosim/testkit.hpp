@@ -51,6 +51,14 @@ class FakeHost {
     std::vector<Vector3> points;              // segments: 2 per segment; sphere: the centre
     double radius = 0.0;
     std::string body = "world";
+    uint32_t segmentation_id = 0;
+  };
+  // A camera's images (ABI 2.3 camera_image), tightly packed, row 0 the top.
+  struct Image {
+    int width = 0, height = 0;
+    std::vector<uint8_t> rgb;         // 3 per pixel
+    std::vector<float> depth;         // 1 per pixel
+    std::vector<uint32_t> segmentation;  // 1 per pixel
   };
   // The first hit of a ray (origin, unit direction, max distance), or nullopt.
   using RayCaster = std::function<std::optional<sdk::RayHit>(const Vector3&, const Vector3&, double)>;
@@ -67,6 +75,7 @@ class FakeHost {
     table_.target_geometry = &target_geometry;
     table_.camera_model = &camera_model;
     table_.cast_ray = &cast_ray_service;
+    table_.camera_image = &camera_image;
     current["world"] = desired["world"] = Pose::Identity();
   }
   FakeHost(const FakeHost&) = delete;
@@ -82,6 +91,7 @@ class FakeHost {
   std::map<std::string, Target> targets;
   std::map<std::string, sdk::CameraModel> true_cameras, model_cameras;  // no model: the truth
   RayCaster ray_caster;                                                 // empty: nothing is ever hit
+  std::map<std::string, Image> current_images, desired_images;          // per camera; none: SERVOSIM_ERROR
   std::vector<std::string> logs;                                        // "<level>:<message>"
 
   // A frame that is the same now and at the desired configuration.
@@ -130,6 +140,7 @@ class FakeHost {
     g.xyz = h.xyz_.empty() ? nullptr : h.xyz_.data();
     g.radius = t.radius;
     g.body = t.body.c_str();
+    g.segmentation_id = t.segmentation_id;
     write_fitting(g, out);
     return SERVOSIM_OK;
   }
@@ -150,6 +161,7 @@ class FakeHost {
     cm.fy = K.fy;
     cm.cx = K.cx;
     cm.cy = K.cy;
+    for (int i = 0; i < 5; ++i) cm.distortion[i] = K.distortion[static_cast<std::size_t>(i)];
     write_fitting(cm, out);
     return SERVOSIM_OK;
   }
@@ -168,6 +180,34 @@ class FakeHost {
     r.struct_size = sizeof r;
     r.distance = hit->distance;
     for (int i = 0; i < 3; ++i) r.normal[i] = hit->normal(i);
+    write_fitting(r, out);
+    return SERVOSIM_OK;
+  }
+
+  static servosim_status camera_image(void* c, const char* camera, int32_t at, servosim_camera_image* out) {
+    FakeHost& h = self(c);
+    if (!out || (at != SERVOSIM_AT_CURRENT && at != SERVOSIM_AT_DESIRED)) return SERVOSIM_BAD_PARAMETER;
+    const std::string name = camera ? camera : h.own_frame;
+    if (h.true_cameras.find(name) == h.true_cameras.end()) return SERVOSIM_BAD_PARAMETER;
+    const auto& images = at == SERVOSIM_AT_DESIRED ? h.desired_images : h.current_images;
+    const auto it = images.find(name);
+    if (it == images.end()) return SERVOSIM_ERROR;
+    const Image& im = it->second;
+    const auto n = static_cast<std::size_t>(im.width) * static_cast<std::size_t>(im.height);
+    if (im.rgb.size() != 3 * n || im.depth.size() != n || im.segmentation.size() != n) return SERVOSIM_ERROR;
+    servosim_camera_image r{};
+    r.struct_size = sizeof r;
+    r.width = im.width;
+    r.height = im.height;
+    r.colour_format = SERVOSIM_PIXEL_RGB8;
+    r.colour = im.rgb.data();
+    r.colour_stride = 3 * im.width;
+    r.depth_format = SERVOSIM_PIXEL_DEPTH_F32;
+    r.depth = im.depth.data();
+    r.depth_stride = static_cast<int64_t>(sizeof(float)) * im.width;
+    r.segmentation_format = SERVOSIM_PIXEL_ID_U32;
+    r.segmentation = im.segmentation.data();
+    r.segmentation_stride = static_cast<int64_t>(sizeof(uint32_t)) * im.width;
     write_fitting(r, out);
     return SERVOSIM_OK;
   }

@@ -21,6 +21,8 @@ class World;
 
 namespace servosim::host {
 
+class CameraImages;
+
 // What the services read, shared by every instance of one run. The clock is
 // the run's: simulated time = iteration x control period.
 struct ServiceWorld {
@@ -31,6 +33,7 @@ struct ServiceWorld {
   std::vector<std::string>* messages = nullptr;
   std::size_t max_messages = 1000;  // beyond this, messages are counted in dropped_messages
   std::size_t* dropped_messages = nullptr;
+  CameraImages* images = nullptr;  // the camera_image service's renders (NULL: no pixels in this run)
 };
 
 // One instance's service table; its address is the context the plugin gets

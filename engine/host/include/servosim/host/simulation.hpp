@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -22,6 +23,7 @@ class LogStream;
 namespace servosim::host {
 
 struct JacobianOptions;
+class CameraImages;
 struct JacobianReport;
 
 class Simulation {
@@ -50,6 +52,17 @@ class Simulation {
   // while the run goes); result().log then keeps at most keep_rows rows,
   // evenly spread and the last one (0: all). Call before the first step.
   void stream_rows_to(output::LogStream* stream, std::size_t keep_rows);
+
+  // Called after each iteration is logged and its stop checks made, with the
+  // world as it was measured (before the iteration's motion): e.g. to write
+  // the cameras' frames. `last`: the run stops at this iteration (a run that
+  // stops otherwise, at a measurement or at max_iterations, makes no call
+  // with last = true).
+  void on_iteration(std::function<void(std::int64_t iteration, bool last)> observer);
+  // The cameras' images of this run, rendered on demand (camera_images.hpp).
+  CameraImages& camera_images();
+  // The last logged row, in result().log.columns() order.
+  const std::vector<double>& last_row() const;
 
   const RunResult& result() const;
   // Stacked primary features of the last iteration.

@@ -111,6 +111,12 @@ class Moments {
   static Moments of_points(const Eigen::Ref<const Eigen::Matrix2Xd>& points, int order);
   static Moments of_points(const std::vector<Eigen::Vector2d>& points, int order);
 
+  // A region's moments from its raw moments m_ij, i + j <= order (1..kMaxOrder),
+  // stored by order, j rising within one: m00, m10, m01, m20, m11, m02, m30, ...
+  // (measured, e.g. from a rendered image's pixels). Throws unless `raw` has
+  // (order + 1)(order + 2) / 2 finite values and m00 > 0.
+  static Moments of_region(const std::vector<double>& raw, int order);
+
   MomentKind kind() const { return kind_; }
   int order() const { return order_; }
 
