@@ -6,12 +6,15 @@
 // feature_lost. Skipped, with the reason, only where EGL cannot start.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <string>
 
 #include "egl_skip.hpp"
 #include "scene_params.hpp"
 #include "servo_run.hpp"
 #include "servosim/host/camera_images.hpp"
+#include "servosim/render/distortion.hpp"
 #include "servosim/output/summary.hpp"
 #include "servosim/scene/scene_loader.hpp"
 
@@ -111,6 +114,33 @@ TEST(RenderedFeatures, HybridServoingFromPixelsConverges) {
     s.stop.max_iterations = 1000;
     expect_at_the_goal(s);
   }
+}
+
+// A distorted lens (k1 = -0.2, k2 = 0.05, p1 = 1e-3, p2 = -5e-4): the image
+// points, moved by several pixels by the lens, are undistorted by a model
+// that knows the lens back onto those of the same camera without it (within
+// 0.1 px, f = 800: the lens map's resampling); a model that takes the lens
+// for a perfect pinhole reads them where the lens put them, as the Brown
+// model predicts (within 0.1 px) -- a calibration error.
+TEST(RenderedDistortion, TheModelsLensDecidesWhereThePointsAreRead) {
+  SERVOSIM_SKIP_WITHOUT_RENDERER();
+  const std::array<double, 5> lens = {-0.2, 0.05, 1e-3, -5e-4, 0.0};
+  scene::Scene s = rendered("square_ibvs_mean.yaml");
+  const VectorX pinhole = first_s(s);
+  s.cameras.front().intrinsics.distortion = lens;
+  s.cameras.front().model_intrinsics.distortion = lens;
+  const VectorX known = first_s(s);
+  s.cameras.front().model_intrinsics.distortion = {};
+  const VectorX unknown = first_s(s);
+  ASSERT_EQ(pinhole.size(), 8);
+  double moved = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d x = pinhole.segment<2>(2 * i);
+    EXPECT_LT((known.segment<2>(2 * i) - x).norm() * 800.0, 0.1) << "point " << i;
+    EXPECT_LT((unknown.segment<2>(2 * i) - render::distort(x, lens)).norm() * 800.0, 0.1) << "point " << i;
+    moved = std::max(moved, (render::distort(x, lens) - x).norm() * 800.0);
+  }
+  EXPECT_GT(moved, 3.0);  // the lens matters here
 }
 
 TEST(RenderedNoise, PixelNoiseLeavesAResidualNearTheGoal) {
