@@ -8,7 +8,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "egl_skip.hpp"
 #include "scene_params.hpp"
@@ -141,6 +144,37 @@ TEST(RenderedDistortion, TheModelsLensDecidesWhereThePointsAreRead) {
     moved = std::max(moved, (render::distort(x, lens) - x).norm() * 800.0);
   }
   EXPECT_GT(moved, 3.0);  // the lens matters here
+}
+
+// Runs render in parallel, each thread with its own EGL context (contexts
+// are thread-affine): two rendered runs at once on two threads give, bit for
+// bit, what the same run gives alone; a thread's second run reuses its
+// context.
+TEST(RenderedThreads, RunsOnTwoThreadsAreTheRunAlone) {
+  SERVOSIM_SKIP_WITHOUT_RENDERER();
+  scene::Scene s = rendered("square_ibvs_mean.yaml");
+  s.stop.max_iterations = 40;
+  const auto last_row = [&s] {  // the 40th iteration's logged row
+    const output::RunLog log = run_scene(s).result.log;
+    return log.num_rows() == 40 ? std::vector<double>(log.row(39), log.row(39) + log.num_columns()) : std::vector<double>();
+  };
+  const std::vector<double> alone = last_row();
+  std::vector<double> a, b, b2;
+  std::thread ta([&] { a = last_row(); });
+  std::thread tb([&] {
+    b = last_row();
+    b2 = last_row();
+  });
+  ta.join();
+  tb.join();
+  ASSERT_FALSE(alone.empty());
+  // Bit for bit (the row's NaNs, where nothing is logged, included).
+  const auto same = [&alone](const std::vector<double>& v) {
+    return v.size() == alone.size() && std::memcmp(v.data(), alone.data(), v.size() * sizeof(double)) == 0;
+  };
+  EXPECT_TRUE(same(a));
+  EXPECT_TRUE(same(b));
+  EXPECT_TRUE(same(b2));
 }
 
 TEST(RenderedNoise, PixelNoiseLeavesAResidualNearTheGoal) {
