@@ -210,6 +210,21 @@ class CameraMoments : public sdk::Sensor {
     return rows_[static_cast<std::size_t>(row)].kind == RowKind::Alpha ? kPi : 0.0;
   }
 
+  // With both xg and yg among the rows, (xg, yg) is an image point, the
+  // region's centroid: drawn in the image trajectories and the run's frames.
+  sdk::FeatureInfo feature_info(int row) const override {
+    const RowKind kind = rows_[static_cast<std::size_t>(row)].kind;
+    bool xg = false, yg = false;
+    for (const Row& r : rows_) {
+      xg = xg || r.kind == RowKind::Xg;
+      yg = yg || r.kind == RowKind::Yg;
+    }
+    sdk::FeatureInfo info = sdk::Sensor::feature_info(row);
+    if (xg && yg && kind == RowKind::Xg) return sdk::image_x(feature_name(row), 0);
+    if (xg && yg && kind == RowKind::Yg) return sdk::image_y(feature_name(row), 0);
+    return info;
+  }
+
   void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
     if (options_.rendered) return measure_rendered(request, out);
     const sdk::At at = request.at;

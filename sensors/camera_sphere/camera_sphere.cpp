@@ -91,6 +91,14 @@ class CameraSphere : public sdk::Sensor {
     return names[row];
   }
 
+  // (xg, yg) is an image point, the ellipse's centre of gravity: drawn in
+  // the image trajectories and the run's frames.
+  sdk::FeatureInfo feature_info(int row) const override {
+    if (row == 1) return sdk::image_x(feature_name(row), 0);
+    if (row == 2) return sdk::image_y(feature_name(row), 0);
+    return sdk::Sensor::feature_info(row);
+  }
+
   void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
     if (options_.rendered) return measure_rendered(request, out);
     const sdk::At at = request.at;

@@ -253,6 +253,16 @@ TEST(CameraMomentsPlugin, DimensionNamesAndPeriods) {
   const SensorInstance normalised(plugin(), host, {{"target", "dots"}, {"features", "[xn, yn, an, alpha, a]"}});
   EXPECT_EQ(normalised.names(), (Names{"xn", "yn", "an", "alpha", "a"}));
   EXPECT_EQ(normalised.periods(), (std::vector<double>{0.0, 0.0, 0.0, kPi, 0.0}));
+  // (xg, yg) is an image point only when both are rows: the centroid, drawn by frames and plots.
+  const auto kinds = [](const SensorInstance& sensor) {
+    std::vector<int32_t> k;
+    for (const auto& r : sensor.rows()) k.push_back(r.kind);
+    return k;
+  };
+  EXPECT_EQ(kinds(plain), (std::vector<int32_t>{SERVOSIM_FEATURE_GENERIC, SERVOSIM_FEATURE_IMAGE_X,
+                                                SERVOSIM_FEATURE_IMAGE_Y, SERVOSIM_FEATURE_GENERIC}));
+  EXPECT_EQ(plain.rows()[1].point, 0);
+  EXPECT_EQ(kinds(mixed), std::vector<int32_t>(4, SERVOSIM_FEATURE_GENERIC));  // xg without yg
 }
 
 TEST(CameraMomentsPlugin, ValuesMatchAnIndependentIntegration) {

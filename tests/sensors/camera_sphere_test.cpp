@@ -97,6 +97,14 @@ TEST(CameraSpherePlugin, DimensionNamesAndPeriods) {
   const SensorInstance sensor(plugin(), host, params());
   EXPECT_EQ(sensor.names(), (std::vector<std::string>{"a", "xg", "yg"}));
   EXPECT_EQ(sensor.periods(), (std::vector<double>{0.0, 0.0, 0.0}));
+  // (xg, yg) is declared as image point 0, normalized: the frames and plots draw it.
+  const auto rows = sensor.rows();
+  EXPECT_EQ(rows[0].kind, SERVOSIM_FEATURE_GENERIC);
+  EXPECT_EQ(rows[1].kind, SERVOSIM_FEATURE_IMAGE_X);
+  EXPECT_EQ(rows[2].kind, SERVOSIM_FEATURE_IMAGE_Y);
+  EXPECT_EQ(rows[1].point, 0);
+  EXPECT_EQ(rows[2].point, 0);
+  EXPECT_EQ(rows[1].units, SERVOSIM_IMAGE_NORMALIZED);
 }
 
 TEST(CameraSpherePlugin, ValuesMatchThePolygonOfTheProjectedLimb) {

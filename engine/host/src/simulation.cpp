@@ -365,8 +365,8 @@ bool Simulation::Impl::iterate() {
   q_dot_applied = command;
   ++iteration;
   time = static_cast<double>(iteration) * dt;
-  if (auto stopped = stop_rules.after_motion(iteration)) {
-    stop(*stopped);
+  if (auto after_motion = stop_rules.after_motion(iteration)) {
+    stop(*after_motion);
     return false;
   }
   return true;
