@@ -456,17 +456,7 @@ class EglRenderer final : public Renderer {
   // Rows come bottom-up in GL's window terms, which gl_projection() made v = 0 first.
   void read_back(const PinholeCamera& camera, Frame& frame) {
     const int w = camera.width, h = camera.height;
-    const auto size = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    auto shape = [&](auto& image, int channels) {
-      image.width = w;
-      image.height = h;
-      image.channels = channels;
-      image.stride = static_cast<std::size_t>(w) * static_cast<std::size_t>(channels);
-      image.pixels.resize(size * static_cast<std::size_t>(channels));
-    };
-    shape(frame.colour, 3);
-    shape(frame.segmentation, 1);
-    shape(frame.depth, 1);
+    frame.reshape(w, h);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, frame.colour.pixels.data());

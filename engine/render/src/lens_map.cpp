@@ -92,17 +92,8 @@ LensMap make_lens_map(const PinholeCamera& camera, int max_side) {
 
 void resample(const LensMap& map, const Frame& canvas, const Vector3& background, Frame& out) {
   const int w = map.lens.width, h = map.lens.height, cw = canvas.colour.width, ch = canvas.colour.height;
+  out.reshape(w, h);
   const auto size = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  const auto shape = [&](auto& image, int channels) {
-    image.width = w;
-    image.height = h;
-    image.channels = channels;
-    image.stride = static_cast<std::size_t>(w) * static_cast<std::size_t>(channels);
-    image.pixels.resize(size * static_cast<std::size_t>(channels));
-  };
-  shape(out.colour, 3);
-  shape(out.depth, 1);
-  shape(out.segmentation, 1);
   std::uint8_t none[3];
   for (int k = 0; k < 3; ++k)
     none[k] = static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(background[k], 0.0, 1.0)));
