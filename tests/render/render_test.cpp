@@ -73,6 +73,17 @@ struct DotTarget {
   DrawList scene;
 };
 
+// A white square sheet (id kSheet) of half side s centred on `centre`, normal
+// n, in the camera's frame, alone in its DrawList.
+DrawList tilted_sheet(const PinholeCamera& camera, const Vector3& centre, const Vector3& n, double s) {
+  const Vector3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  DrawList list;
+  list.objects.push_back({Polygon{{centre - s * e1 - s * e2, centre + s * e1 - s * e2, centre + s * e1 + s * e2,
+                                   centre - s * e1 + s * e2}},
+                          camera.wMc, Vector3::Ones(), kSheet});
+  return list;
+}
+
 DotTarget dot_target(const PinholeCamera& camera, double Z, bool with_sheet = true) {
   DotTarget t;
   t.cP = {{-0.087, -0.093, Z}, {0.113, -0.071, Z}, {0.094, 0.1047, Z}, {-0.1023, 0.0861, Z}};
@@ -188,13 +199,7 @@ TEST_F(RenderTest, DepthIsTheMetricZ) {
   // A sheet turned by 50 deg: the depth of each pixel is where its ray meets the plane n . X = d.
   const Vector3 n = Eigen::AngleAxisd(50.0 * M_PI / 180.0, Vector3(0.6, 0.8, 0.0)) * Vector3::UnitZ();
   const Vector3 centre(0.02, -0.01, 0.9);
-  Vector3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  const double s = 0.15;
-  DrawList tilted;
-  tilted.objects.push_back({Polygon{{centre - s * e1 - s * e2, centre + s * e1 - s * e2, centre + s * e1 + s * e2,
-                                     centre - s * e1 + s * e2}},
-                            camera.wMc, Vector3::Ones(), kSheet});
-  const Frame f = render(tilted, camera);
+  const Frame f = render(tilted_sheet(camera, centre, n, 0.15), camera);
   int checked = 0;
   for (int j = 0; j < camera.height; j += 7) {
     for (int i = 0; i < camera.width; i += 7) {
@@ -499,13 +504,7 @@ TEST_F(RenderTest, DistortedDepthIsTheZOfTheUndistortedRay) {
   const PinholeCamera camera = distorted_camera({-0.2, 0.05, 1e-3, -5e-4, 0.0});
   const Vector3 n = Eigen::AngleAxisd(30.0 * M_PI / 180.0, Vector3(0.6, 0.8, 0.0)) * Vector3::UnitZ();
   const Vector3 centre(0.01, -0.02, 0.9);
-  const Vector3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  const double s = 0.3;
-  DrawList tilted;
-  tilted.objects.push_back({Polygon{{centre - s * e1 - s * e2, centre + s * e1 - s * e2, centre + s * e1 + s * e2,
-                                     centre - s * e1 + s * e2}},
-                            camera.wMc, Vector3::Ones(), kSheet});
-  const Frame f = render(tilted, camera);
+  const Frame f = render(tilted_sheet(camera, centre, n, 0.3), camera);
   int checked = 0;
   double worst = 0.0;
   for (int j = 0; j < camera.height; j += 5) {
