@@ -6,7 +6,6 @@
 #include "output_dir.hpp"
 #include "servosim/host/camera_images.hpp"
 #include "servosim/output/log_columns.hpp"
-#include "servosim/render/distortion.hpp"
 
 namespace servosim::cli {
 
@@ -18,46 +17,39 @@ RunFrames::RunFrames(host::Simulation& sim, const std::string& run_dir, const ou
   } catch (const render::RenderError& e) {
     throw OutputError(std::string("--frames / --video: ") + e.what());
   }
-  // Each camera's image points, as the sensors declared them.
+  // Each camera's image points and lines, as the sensors declared them.
   const scene::Scene& scene = sim.scene();
   std::map<std::string, std::size_t> column;
   const auto& columns = sim.result().log.columns();
   for (std::size_t i = 0; i < columns.size(); ++i) column[columns[i].name] = i;
   points_.resize(scene.cameras.size());
-  for (const host::CameraImagePoints& declared : sim.result().image_points) {
+  lines_.resize(scene.cameras.size());
+  const auto feature = [&](const std::string& x, const std::string& y, bool pixels) {
+    return Feature{column.at(output::columns::s(x)), column.at(output::columns::s(y)),
+                   column.at(output::columns::s_star(x)), column.at(output::columns::s_star(y)), pixels};
+  };
+  for (const host::CameraImageFeatures& declared : sim.result().image_features) {
     const scene::Camera* camera = declared.camera.empty() ? &scene.cameras.front() : scene.find_camera(declared.camera);
     if (camera == nullptr) continue;
-    auto& points = points_[static_cast<std::size_t>(camera - scene.cameras.data())];
-    for (const auto& [x, y] : declared.points)
-      points.push_back({column.at(output::columns::s(x)), column.at(output::columns::s(y)),
-                        column.at(output::columns::s_star(x)), column.at(output::columns::s_star(y)),
-                        declared.pixels});
+    const auto c = static_cast<std::size_t>(camera - scene.cameras.data());
+    for (const auto& [x, y] : declared.points) points_[c].push_back(feature(x, y, declared.pixels));
+    for (const auto& [rho, theta] : declared.lines) lines_[c].push_back(feature(rho, theta, declared.pixels));
   }
 }
 
 output::CameraOverlay RunFrames::overlay(std::size_t camera) const {
-  // Points as the controller's model reads them, drawn back where that model
-  // sees them: its distortion and intrinsics [6.17] (the measured pixel
-  // itself when the model is the truth).
+  // Features as the controller's model reads them, drawn where that model sees them.
   const scene::CameraIntrinsics& K = sim_.scene().cameras[camera].model_intrinsics;
+  const output::OverlayCamera model{K.fx, K.fy, K.cx, K.cy, K.width, K.height, K.distortion};
   const std::vector<double>& row = sim_.last_row();
-  const auto to_pixel = [&](double x, double y, bool pixels) {
-    output::OverlayPoint p;
-    p.valid = std::isfinite(x) && std::isfinite(y);
-    if (!p.valid) return p;
-    if (pixels) {  // undistorted model pixels: back to normalized first
-      x = (x - K.cx) / K.fx;
-      y = (y - K.cy) / K.fy;
-    }
-    const Eigen::Vector2d d = render::distort(Eigen::Vector2d(x, y), K.distortion);
-    p.u = K.cx + K.fx * d.x();
-    p.v = K.cy + K.fy * d.y();
-    return p;
-  };
   output::CameraOverlay o;
-  for (const Point& p : points_[camera]) {
-    o.measured.push_back(to_pixel(row[p.x], row[p.y], p.pixels));
-    o.desired.push_back(to_pixel(row[p.x_star], row[p.y_star], p.pixels));
+  for (const Feature& p : points_[camera]) {
+    o.measured.push_back(output::overlay_point(row[p.x], row[p.y], p.pixels, model));
+    o.desired.push_back(output::overlay_point(row[p.x_star], row[p.y_star], p.pixels, model));
+  }
+  for (const Feature& l : lines_[camera]) {
+    o.measured_lines.push_back(output::overlay_line(row[l.x], row[l.y], l.pixels, model));
+    o.desired_lines.push_back(output::overlay_line(row[l.x_star], row[l.y_star], l.pixels, model));
   }
   return o;
 }

@@ -1,7 +1,7 @@
 // The frames of `servosim run --frames / --depth-frames / --video`: every
 // camera rendered at the iterations the FrameWriter asks for (the images the
-// sensors rendered in that iteration are reused), with the image points of s
-// and s* drawn over them (docs/outputs.md, "Frames and videos").
+// sensors rendered in that iteration are reused), with the image points and
+// lines of s and s* drawn over them (docs/outputs.md, "Frames and videos").
 #pragma once
 
 #include <cstdint>
@@ -31,7 +31,7 @@ class RunFrames {
   const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
-  struct Point {  // an image point's log columns and units
+  struct Feature {  // the log columns of an image point's (x, y) or an image line's (rho, theta), and their units
     std::size_t x = 0, y = 0, x_star = 0, y_star = 0;
     bool pixels = false;
   };
@@ -44,7 +44,8 @@ class RunFrames {
   bool failed_ = false;
   bool last_written_ = false;
   std::int64_t last_iteration_ = -1;
-  std::vector<std::vector<Point>> points_;  // per scene camera
+  std::vector<std::vector<Feature>> points_;  // per scene camera
+  std::vector<std::vector<Feature>> lines_;   // per scene camera
   std::vector<std::string> warnings_;
 };
 

@@ -14,13 +14,16 @@ output::PlotSpec plot_spec(const host::Simulation& sim) {
   spec.title = scene.name;
   const scene::Camera& cam = scene.cameras.front();
   // One image view per camera and units, as the sensors declared their rows.
-  for (const host::CameraImagePoints& declared : result.image_points) {
+  for (const host::CameraImageFeatures& declared : result.image_features) {
     const scene::Camera* c = declared.camera.empty() ? &cam : scene.find_camera(declared.camera);
     output::ImageView view;
     view.camera = c ? c->name : declared.camera;
     int label = 1;
     for (const auto& [x, y] : declared.points)
       view.points.push_back(output::image_point_from_features(std::to_string(label++), x, y));
+    label = 1;
+    for (const auto& [rho, theta] : declared.lines)
+      view.lines.push_back(output::image_line_from_features(std::to_string(label++), rho, theta));
     view.units = declared.pixels ? output::ImageUnits::pixels : output::ImageUnits::normalized;
     if (c) {
       const scene::CameraIntrinsics& K = c->model_intrinsics;
@@ -29,7 +32,7 @@ output::PlotSpec plot_spec(const host::Simulation& sim) {
       else
         view.area = output::ImageArea{-K.cx / K.fx, (K.width - K.cx) / K.fx, -K.cy / K.fy, (K.height - K.cy) / K.fy};
     }
-    if (!view.points.empty()) spec.image_views.push_back(std::move(view));
+    if (!view.points.empty() || (!view.lines.empty() && view.area)) spec.image_views.push_back(std::move(view));
   }
   // The arm's joints, with their limits.
   for (const auto& j : result.joints) spec.arm_joints.push_back({j.name, j.lower, j.upper});

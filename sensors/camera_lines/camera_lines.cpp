@@ -142,6 +142,13 @@ class CameraLines : public sdk::Sensor {
 
   double feature_period(int row) const override { return row % 2 ? 2.0 * kPi : 0.0; }
 
+  // Each line's rows declared as one image line (ABI 2.4), in the model's
+  // normalized coordinates, so that frames and plots draw it.
+  sdk::FeatureInfo feature_info(int row) const override {
+    return row % 2 ? sdk::line_theta(feature_name(row), row / 2, feature_period(row))
+                   : sdk::line_rho(feature_name(row), row / 2);
+  }
+
   void measure(const sdk::Request& request, sdk::SensorOutput& out) override {
     if (options_.rendered) return measure_rendered(request, out);
     const sdk::At at = request.at;

@@ -163,6 +163,32 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Ibvs,
                                            "two_cameras_ibvs.yaml", "../tests/host/scenes/side_camera_only.yaml",
                                            "../tests/host/scenes/square_ibvs_pixels.yaml"));
 
+// --- the image features the sensors declare ----------------------------------
+
+// Points and lines (ABI 2.4), per camera, as frames and plots draw them.
+TEST(ImageFeatures, CollectedPerCameraFromTheSensorsDeclarations) {
+  scene::Scene lines = scene::load_scene(kScenes + "lines_ibvs.yaml");
+  lines.stop.max_iterations = 1;
+  const host::RunResult a = run_scene(lines).result;
+  ASSERT_EQ(a.image_features.size(), 1u);
+  EXPECT_TRUE(a.image_features[0].points.empty());
+  EXPECT_FALSE(a.image_features[0].pixels);
+  ASSERT_EQ(a.image_features[0].lines.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(a.image_features[0].lines[i].first, "l_rho" + std::to_string(i));
+    EXPECT_EQ(a.image_features[0].lines[i].second, "l_theta" + std::to_string(i));
+  }
+  scene::Scene two = scene::load_scene(kScenes + "two_cameras_ibvs.yaml");
+  two.stop.max_iterations = 1;
+  const host::RunResult b = run_scene(two).result;
+  ASSERT_EQ(b.image_features.size(), 2u);
+  for (const host::CameraImageFeatures& f : b.image_features) {
+    EXPECT_EQ(f.points.size(), 4u) << f.camera;
+    EXPECT_TRUE(f.lines.empty()) << f.camera;
+  }
+  EXPECT_NE(b.image_features[0].camera, b.image_features[1].camera);
+}
+
 // --- desired features and gain ---------------------------------------------
 
 // s* learned by placing the camera at the desired pose and measuring [6.3.1]

@@ -92,8 +92,8 @@ void expect_agree(const VectorX& ideal, const VectorX& measured, const VectorX& 
 // --- camera_lines -------------------------------------------------------------
 
 // rho within 1e-3 and theta within 1e-3 rad at both configurations. The
-// strips are painted on the 5 mm plate's faces, 2.5 mm off the segments:
-// rho differs by about rho * 2.5e-3 / Z (4.4e-4 for the edges of the square
+// strips are painted on the 1 mm plate's faces, 0.5 mm off the segments:
+// rho differs by about rho * 0.5e-3 / Z (0.9e-4 for the edges of the square
 // at the desired pose).
 TEST(RenderedFeatures, LinesAgreeWithIdeal) {
   SERVOSIM_SKIP_WITHOUT_RENDERER();

@@ -9,6 +9,8 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -61,6 +63,14 @@ render::Frame synthetic_frame(int width = 80, int height = 60, int empty_left = 
 
 OverlayPoint at(double u, double v) { return {u, v, true}; }
 
+// An overlay of points only.
+CameraOverlay points(std::vector<OverlayPoint> measured, std::vector<OverlayPoint> desired) {
+  CameraOverlay o;
+  o.measured = std::move(measured);
+  o.desired = std::move(desired);
+  return o;
+}
+
 std::set<std::string> names_in(const fs::path& dir) {
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
@@ -112,7 +122,7 @@ TEST(FrameWriter, EveryNNamesAndFiles) {
   const fs::path dir = run_dir("every");
   const render::Frame frame = synthetic_frame();
   FrameWriter writer(dir.string(), FrameOptions{3, false, false, 25.0});
-  const CameraOverlay overlay{{at(20, 20)}, {at(40, 40)}};
+  const CameraOverlay overlay = points({at(20, 20)}, {at(40, 40)});
   for (int k = 0; k <= 10; ++k) {
     const bool last = k == 10;
     const bool render = writer.wants_frame(k, last);
@@ -155,8 +165,8 @@ TEST(FrameWriter, OverlayDrawn) {
   // Point 0: (10,10) -> (30,10) -> (30,30) -> invalid -> (60,30) ; point 1 fixed at (60,40).
   const std::vector<OverlayPoint> p0 = {at(10, 10), at(30, 10), at(30, 30), OverlayPoint{}};
   for (int k = 0; k < 4; ++k)
-    writer.add("cam", k, {{p0[k], at(60, 40)}, {at(50, 12), at(60, 40)}}, writer.wants_frame(k) ? &frame : nullptr);
-  writer.add("cam", 4, {{at(60, 30), at(60, 40)}, {at(50, 12), at(60, 40)}}, &frame, true);
+    writer.add("cam", k, points({p0[k], at(60, 40)}, {at(50, 12), at(60, 40)}), writer.wants_frame(k) ? &frame : nullptr);
+  writer.add("cam", 4, points({at(60, 30), at(60, 40)}, {at(50, 12), at(60, 40)}), &frame, true);
   writer.finish();
 
   const cv::Mat first = cv::imread((dir / "frames/cam/frame_000000.png").string(), cv::IMREAD_COLOR);
@@ -180,6 +190,76 @@ TEST(FrameWriter, OverlayDrawn) {
   const cv::Mat third = cv::imread((dir / "frames/cam/frame_000003.png").string(), cv::IMREAD_COLOR);
   ASSERT_FALSE(third.empty());
   EXPECT_TRUE(yellow(pixel(third, 30, 29))) << pixel(third, 30, 29);
+}
+
+// overlay_point / overlay_line: the model's features placed on the image,
+// checked against the line equation [6.27] through the inverse model.
+TEST(OverlayGeometry, LinesAreSampledOnTheLineThroughTheLens) {
+  OverlayCamera K{600.0, 580.0, 330.0, 235.0, 640, 480, {}};
+  const double rho = 0.12, theta = 0.7;
+  const auto on_line = [&](const OverlayPoint& p, const render::Distortion& k) {
+    const Eigen::Vector2d x = render::undistort(Eigen::Vector2d((p.u - K.cx) / K.fx, (p.v - K.cy) / K.fy), k);
+    return x.x() * std::cos(theta) + x.y() * std::sin(theta) - rho;
+  };
+  const std::vector<OverlayPoint> plain = overlay_line(rho, theta, false, K);
+  ASSERT_EQ(plain.size(), 65u);
+  for (const OverlayPoint& p : plain) {
+    ASSERT_TRUE(p.valid);
+    EXPECT_NEAR(on_line(p, K.distortion), 0.0, 1e-12);
+  }
+  // Its ends on the image's rectangle widened by a quarter: u in [-160, 800], v in [-120, 600].
+  for (const OverlayPoint* end : {&plain.front(), &plain.back()}) {
+    const bool on_u = std::abs(end->u + 160) < 1e-6 || std::abs(end->u - 800) < 1e-6;
+    const bool on_v = std::abs(end->v + 120) < 1e-6 || std::abs(end->v - 600) < 1e-6;
+    EXPECT_TRUE(on_u || on_v) << end->u << ", " << end->v;
+  }
+  // The same line in pixels: u cos(t') + v sin(t') = rho'.
+  const double a = std::cos(theta) / K.fx, b = std::sin(theta) / K.fy, c = rho + a * K.cx + b * K.cy;
+  const double norm = std::hypot(a, b);
+  const std::vector<OverlayPoint> in_pixels = overlay_line(c / norm, std::atan2(b, a), true, K);
+  ASSERT_EQ(in_pixels.size(), plain.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_NEAR(in_pixels[i].u, plain[i].u, 1e-9);
+    EXPECT_NEAR(in_pixels[i].v, plain[i].v, 1e-9);
+  }
+  // Through a lens: still on the line once undistorted, but curved.
+  K.distortion = {-0.25, 0.08, 0.001, -0.0005, 0.0};
+  const std::vector<OverlayPoint> curved = overlay_line(rho, theta, false, K);
+  ASSERT_EQ(curved.size(), 65u);
+  double moved = 0.0;
+  for (std::size_t i = 0; i < curved.size(); ++i) {
+    EXPECT_NEAR(on_line(curved[i], K.distortion), 0.0, 1e-9);
+    moved = std::max(moved, std::hypot(curved[i].u - plain[i].u, curved[i].v - plain[i].v));
+  }
+  EXPECT_GT(moved, 3.0) << "the lens moves the line's image";
+  // Nothing to draw.
+  EXPECT_TRUE(overlay_line(5.0, theta, false, K).empty()) << "far outside the image";
+  EXPECT_TRUE(overlay_line(std::nan(""), theta, false, K).empty());
+  EXPECT_FALSE(overlay_point(0.1, std::nan(""), false, K).valid);
+  const OverlayPoint centre = overlay_point(330.0, 235.0, true, K);
+  EXPECT_NEAR(centre.u, 330.0, 1e-12);
+  EXPECT_NEAR(centre.v, 235.0, 1e-12);
+}
+
+// Lines: the measured polyline red, the desired one green, broken at an
+// invalid sample; an empty line draws nothing.
+TEST(FrameWriter, LinesDrawn) {
+  const fs::path dir = run_dir("lines");
+  const render::Frame frame = synthetic_frame(80, 60);
+  FrameWriter writer(dir.string(), FrameOptions{1, false, false, 25.0});
+  CameraOverlay overlay;
+  overlay.measured_lines = {{at(5, 20), at(40, 20), OverlayPoint{}, at(75, 20)}, {}};  // broken after u = 40
+  overlay.desired_lines = {{at(20, 5), at(20, 55)}, {}};
+  writer.add("cam", 0, overlay, &frame, true);
+  writer.finish();
+  const cv::Mat img = cv::imread((dir / "frames/cam/frame_000000.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  EXPECT_TRUE(red(pixel(img, 10, 20))) << pixel(img, 10, 20);
+  EXPECT_TRUE(red(pixel(img, 35, 20))) << pixel(img, 35, 20);
+  EXPECT_TRUE(grey(pixel(img, 60, 20))) << "the invalid sample breaks the line: " << pixel(img, 60, 20);
+  EXPECT_TRUE(green(pixel(img, 20, 40))) << pixel(img, 20, 40);
+  EXPECT_TRUE(red(pixel(img, 20, 20))) << "measured over desired: " << pixel(img, 20, 20);
+  EXPECT_TRUE(grey(pixel(img, 60, 8))) << "nothing drawn elsewhere: " << pixel(img, 60, 8);
 }
 
 // A new run in the same folder leaves none of the earlier run's frames or
@@ -208,7 +288,7 @@ TEST(FrameWriter, DepthPng) {
   const fs::path dir = run_dir("depth");
   const render::Frame frame = synthetic_frame(80, 60, 30);  // columns 0..29 empty (+inf)
   FrameWriter writer(dir.string(), FrameOptions{1, true, false, 25.0});
-  writer.add("cam", 0, {{at(50, 40)}, {}}, &frame, true);
+  writer.add("cam", 0, points({at(50, 40)}, {}), &frame, true);
   const std::vector<std::string> written = writer.finish();
   EXPECT_EQ(written.size(), 2u);
   const cv::Mat depth = cv::imread((dir / "frames/cam/depth_000000.png").string(), cv::IMREAD_COLOR);
@@ -232,7 +312,7 @@ TEST(FrameWriter, VideoReadableAfterFinish) {
   const fs::path dir = run_dir("video");
   const render::Frame frame = synthetic_frame(64, 48);
   FrameWriter writer(dir.string(), FrameOptions{0, false, true, 10.0});
-  for (int k = 0; k < 12; ++k) writer.add("cam 1", k, {{at(10 + 3 * k, 20)}, {at(50, 20)}}, &frame, k == 11);
+  for (int k = 0; k < 12; ++k) writer.add("cam 1", k, points({at(10 + 3 * k, 20)}, {at(50, 20)}), &frame, k == 11);
   EXPECT_TRUE(fs::exists(dir / "cam_1.partial.avi"));
   EXPECT_FALSE(fs::exists(dir / "cam_1.avi"));
   const std::vector<std::string> written = writer.finish();
@@ -256,7 +336,7 @@ TEST(FrameWriter, DestructorKeepsPartialVideo) {
   const render::Frame frame = synthetic_frame(64, 48);
   try {
     FrameWriter writer(dir.string(), FrameOptions{2, false, true, 25.0});
-    for (int k = 0; k < 5; ++k) writer.add("cam", k, {{at(20, 20)}, {}}, &frame);
+    for (int k = 0; k < 5; ++k) writer.add("cam", k, points({at(20, 20)}, {}), &frame);
     ASSERT_TRUE(fs::exists(dir / "cam.partial.avi"));
     throw std::runtime_error("the run failed");
   } catch (const std::runtime_error&) {

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <thread>
 
 #include <Eigen/SVD>
@@ -303,6 +305,52 @@ TEST(Plots, SelectedPlotsOnlyAndPixelImages) {
   EXPECT_EQ(info.height, 480u);
 }
 
+// Image lines (rho, theta) [6.27]: drawn at start, end and desired; a line
+// never finite is warned about; a view with lines needs its area and its columns.
+TEST(Plots, ImageLinesAreDrawnAndChecked) {
+  RunLog log;
+  log.add_column("iteration", ColumnType::integer);
+  for (const char* c : {"s_rho1", "s_theta1", "sstar_rho1", "sstar_theta1", "s_rho2", "s_theta2"}) log.add_column(c);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k < 40; ++k) {
+    const double f = std::exp(-0.1 * k);
+    log.append(std::vector<double>{double(k), 0.1 + 0.2 * f, 0.8 * f, 0.1, 0.0, nan, nan});
+  }
+  PlotSpec spec;
+  spec.velocity = spec.error = spec.camera_trajectory = spec.features = false;
+  ImageView view;
+  view.camera = "cam";
+  view.area = ImageArea{-0.4, 0.4, -0.3, 0.3};
+  view.lines = {image_line_from_features("1", "rho1", "theta1")};
+  spec.image_views = {view};
+  const fs::path dir = test_dir("lines");
+  PlotResult result = write_plots(log, spec, dir.string());
+  ASSERT_EQ(result.written.size(), 1u) << issues(result);
+  EXPECT_TRUE(result.warnings.empty()) << issues(result);
+  EXPECT_TRUE(png_info(read_file(result.written[0])).signature);
+#ifdef SERVOSIM_TEST_HAVE_OPENCV
+  EXPECT_GT(ink(result.written[0]).colored, 300) << "the coloured lines";
+#endif
+  ImageLine never = image_line_from_features("2", "rho2", "theta2");
+  never.rho_desired_column = never.theta_desired_column = "";
+  spec.image_views[0].lines.push_back(never);
+  result = write_plots(log, spec, dir.string());
+  ASSERT_EQ(result.warnings.size(), 1u) << issues(result);
+  EXPECT_NE(result.warnings[0].message.find("no finite position of line 2"), std::string::npos) << issues(result);
+
+  PlotSpec bad = spec;
+  bad.image_views[0].area.reset();
+  EXPECT_THROW((void)write_plots(log, bad, dir.string()), std::invalid_argument);  // lines need the image's border
+  bad = spec;
+  bad.image_views[0].lines[0].theta_column = "s_theta9";
+  try {
+    (void)write_plots(log, bad, dir.string());
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'s_theta9'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Plots, NaNsAndZerosDoNotBreakPlots) {
   RunLog log = ibvs_run(Vector3(20, -15, 45), Vector3(0.05, -0.04, -0.15), 60);
   RunLog holes(log.columns());
@@ -349,7 +397,7 @@ TEST(Plots, RejectsMissingColumnsBeforeDrawing) {
   EXPECT_THROW((void)write_plots(bare, no_features, dir.string()), std::invalid_argument);  // no s_* column
 
   PlotSpec bad = ibvs_spec(kWMcd);
-  bad.image_views.push_back(ImageView{"right", {}, ImageUnits::normalized, std::nullopt});
+  bad.image_views.push_back(ImageView{"right", {}, ImageUnits::normalized, std::nullopt, {}});
   EXPECT_THROW((void)write_plots(log, bad, dir.string()), std::invalid_argument);  // a view without points
   bad = ibvs_spec(kWMcd);
   bad.image_views[0].area = ImageArea{0.4, -0.4, -0.3, 0.3};
@@ -410,7 +458,7 @@ TEST(Plots, OneImagePlotPerView) {
 }
 
 TEST(Plots, ImageTrajectoryFileNames) {
-  auto view = [](const std::string& camera) { return ImageView{camera, {}, ImageUnits::normalized, std::nullopt}; };
+  auto view = [](const std::string& camera) { return ImageView{camera, {}, ImageUnits::normalized, std::nullopt, {}}; };
   EXPECT_EQ(image_trajectory_files({}), std::vector<std::string>{});
   EXPECT_EQ(image_trajectory_files({view("left")}), std::vector<std::string>{"image_trajectories.png"});
   EXPECT_EQ(image_trajectory_files({view("left"), view("right"), view("../x y"), view(""), view("right"),

@@ -24,6 +24,7 @@ servosim_fixture(good_sensor SOURCES fixtures/good_sensor.cpp)
 servosim_fixture(good_controller SOURCES fixtures/good_controller.cpp)
 servosim_fixture(throwing_sensor SOURCES fixtures/throwing_sensor.cpp)
 servosim_fixture(failing_create SOURCES fixtures/failing_create.cpp)
+servosim_fixture(declared_rows SOURCES fixtures/declared_rows.cpp)
 servosim_fixture(duplicate_a DIR duplicate SOURCES fixtures/duplicate.cpp DEFINES FIXTURE_VARIANT="a")
 servosim_fixture(duplicate_b DIR duplicate SOURCES fixtures/duplicate.cpp DEFINES FIXTURE_VARIANT="b")
 # Plain C plugins, one defect each (see fixtures/raw_plugin.c).

@@ -24,7 +24,7 @@ class PluginInstanceTest : public ::testing::Test {
  protected:
   PluginInstanceTest()
       : registry_({fixture_dir("good_sensor"), fixture_dir("good_controller"), fixture_dir("throwing_sensor"),
-                   fixture_dir("failing_create"), fixture_dir("c_sensor")}) {
+                   fixture_dir("failing_create"), fixture_dir("c_sensor"), fixture_dir("declared_rows")}) {
     host_.set_target("square", SERVOSIM_GEOMETRY_POINTS, {Vector3(0, 0, 1)});
     host_.time = 10.0;
   }
@@ -245,6 +245,61 @@ TEST_F(PluginInstanceTest, FailingDimensionAndNameThrowPluginErrors) {
   EXPECT_EQ(period.descriptor().sensor->feature_info(period.self(), 0, &info), SERVOSIM_ERROR);
   EXPECT_EQ(period.last_error(), "feature_info(0): period -1.000000, expected a finite value >= 0");
   EXPECT_THROW(period.feature_rows(), PluginError);
+}
+
+// ABI 2.4: image lines are declared as (rho, theta) pairs sharing a line
+// index, and the loader checks the pairs as it checks the points' (x, y).
+TEST_F(PluginInstanceTest, ImageLinesAreDeclaredAndChecked) {
+  const auto rows = [&](const std::string& which) {
+    const PluginInstance sensor(registry_.get("declared_rows"), host_.table(), "d",
+                                params("declared_rows", {{"rows", which, {}}}));
+    return sensor.feature_rows();
+  };
+  const std::vector<FeatureRow> lines = rows("lines");
+  ASSERT_EQ(lines.size(), 4u);
+  for (int r = 0; r < 4; ++r) {
+    EXPECT_EQ(lines[r].kind, r % 2 ? SERVOSIM_FEATURE_LINE_THETA : SERVOSIM_FEATURE_LINE_RHO) << r;
+    EXPECT_EQ(lines[r].line, r / 2) << r;
+    EXPECT_EQ(lines[r].units, SERVOSIM_IMAGE_NORMALIZED) << r;
+    EXPECT_EQ(lines[r].period, r % 2 ? 2.0 * M_PI : 0.0) << r;
+  }
+  const std::vector<FeatureRow> mixed = rows("point_line");
+  EXPECT_EQ(mixed[0].kind, SERVOSIM_FEATURE_IMAGE_X);
+  EXPECT_EQ(mixed[1].kind, SERVOSIM_FEATURE_IMAGE_Y);
+  EXPECT_EQ(mixed[2].kind, SERVOSIM_FEATURE_LINE_RHO);
+  EXPECT_EQ(mixed[3].kind, SERVOSIM_FEATURE_LINE_THETA);
+  EXPECT_EQ(mixed[3].units, SERVOSIM_IMAGE_PIXELS);
+
+  const auto refusal = [&](const std::string& which) {
+    try {
+      rows(which);
+    } catch (const PluginError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(refusal("no_theta"), "plugin 'declared_rows', instance 'd': feature_info(0) declared image line 0 without its theta");
+  EXPECT_EQ(refusal("second_rho"), "plugin 'declared_rows', instance 'd': feature_info(2) declared a second rho of image line 0");
+  EXPECT_EQ(refusal("mixed_units"),
+            "plugin 'declared_rows', instance 'd': feature_info(1) declared image line 0 with rho and theta in different units");
+  EXPECT_EQ(refusal("no_index"),
+            "plugin 'declared_rows', instance 'd': feature_info(0) declared an image line's row without its line index");
+}
+
+// A host of ABI 2.3 gives a feature_info struct without `line` and knows no
+// line kind: the SDK declares the line's rows as generic ones to it.
+TEST_F(PluginInstanceTest, LinesReachAnOlderHostAsGenericRows) {
+  const PluginInstance sensor(registry_.get("declared_rows"), host_.table(), "d",
+                              params("declared_rows", {{"rows", "point_line", {}}}));
+  for (int32_t row = 0; row < 4; ++row) {
+    servosim_feature_info info{};
+    info.struct_size = SERVOSIM_FIELD_END(servosim_feature_info, units);  // the 2.3 struct
+    info.line = 77;  // beyond the 2.3 struct: never written
+    ASSERT_EQ(sensor.descriptor().sensor->feature_info(sensor.self(), row, &info), SERVOSIM_OK);
+    EXPECT_EQ(info.kind, row < 2 ? (row ? SERVOSIM_FEATURE_IMAGE_Y : SERVOSIM_FEATURE_IMAGE_X) : SERVOSIM_FEATURE_GENERIC)
+        << row;
+    EXPECT_EQ(info.line, 77) << row;
+  }
 }
 
 TEST_F(PluginInstanceTest, FailedCreateCarriesThePluginsMessage) {

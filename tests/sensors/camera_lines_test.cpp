@@ -87,7 +87,7 @@ TEST(CameraLinesPlugin, DescriptorDeclaresItsParameters) {
                      {"pixel_noise", "0"}, {"blur", "0"}, {"centroid_noise", "0"}});
 }
 
-TEST(CameraLinesPlugin, DimensionNamesAndPeriods) {
+TEST(CameraLinesPlugin, DimensionNamesPeriodsAndLines) {
   FakeSensorHost host;
   add_targets(host);
   host.set_scene(Pose::Identity(), Pose::Identity(), Pose::Identity());
@@ -100,6 +100,13 @@ TEST(CameraLinesPlugin, DimensionNamesAndPeriods) {
     EXPECT_EQ(names[2 * i + 1], "theta" + std::to_string(i));
     EXPECT_EQ(periods[2 * i], 0.0);
     EXPECT_DOUBLE_EQ(periods[2 * i + 1], 2.0 * kPi);
+  }
+  // Each (rho, theta) pair is declared as one image line (ABI 2.4), in normalized units.
+  const auto rows = sensor.rows();
+  for (int r = 0; r < 2 * kLines; ++r) {
+    EXPECT_EQ(rows[r].kind, r % 2 ? SERVOSIM_FEATURE_LINE_THETA : SERVOSIM_FEATURE_LINE_RHO) << r;
+    EXPECT_EQ(rows[r].line, r / 2) << r;
+    EXPECT_EQ(rows[r].units, SERVOSIM_IMAGE_NORMALIZED) << r;
   }
 }
 

@@ -108,19 +108,28 @@ void Simulation::Impl::make_log() {
   }
   if (world.robot_count() > 0) result.log.add_column("contacts", output::ColumnType::integer);
 
-  // Image points, as the sensors declared their rows: per camera and units.
+  // Image points and lines, as the sensors declared their rows: per camera and units.
   for (const auto& slot : sensors.slots()) {
     if (!slot.primary) continue;
+    const auto view_of = [&](const loader::FeatureRow& row) -> CameraImageFeatures& {
+      const bool pixels = row.units == SERVOSIM_IMAGE_PIXELS;
+      for (auto& v : result.image_features)
+        if (v.camera == slot.spec->frame && v.pixels == pixels) return v;
+      return result.image_features.emplace_back(CameraImageFeatures{slot.spec->frame, pixels, {}, {}});
+    };
+    // The partner row of row r: the loader checked that each exists.
+    const auto partner = [&](std::size_t r, int32_t kind, bool line) {
+      std::size_t p = 0;
+      while (!(slot.rows[p].kind == kind &&
+               (line ? slot.rows[p].line == slot.rows[r].line : slot.rows[p].point == slot.rows[r].point)))
+        ++p;
+      return p;
+    };
     for (std::size_t r = 0; r < slot.rows.size(); ++r) {
-      if (slot.rows[r].kind != SERVOSIM_FEATURE_IMAGE_X) continue;
-      std::size_t y = 0;
-      while (!(slot.rows[y].kind == SERVOSIM_FEATURE_IMAGE_Y && slot.rows[y].point == slot.rows[r].point)) ++y;
-      const bool pixels = slot.rows[r].units == SERVOSIM_IMAGE_PIXELS;
-      CameraImagePoints* view = nullptr;
-      for (auto& v : result.image_points)
-        if (v.camera == slot.spec->frame && v.pixels == pixels) view = &v;
-      if (view == nullptr) view = &result.image_points.emplace_back(CameraImagePoints{slot.spec->frame, pixels, {}});
-      view->points.emplace_back(slot.names[r], slot.names[y]);
+      if (slot.rows[r].kind == SERVOSIM_FEATURE_IMAGE_X)
+        view_of(slot.rows[r]).points.emplace_back(slot.names[r], slot.names[partner(r, SERVOSIM_FEATURE_IMAGE_Y, false)]);
+      else if (slot.rows[r].kind == SERVOSIM_FEATURE_LINE_RHO)
+        view_of(slot.rows[r]).lines.emplace_back(slot.names[r], slot.names[partner(r, SERVOSIM_FEATURE_LINE_THETA, true)]);
     }
   }
   result.summary.scene = scene.name;

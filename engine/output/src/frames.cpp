@@ -203,6 +203,57 @@ void write_png(const std::string& path, const cv::Mat& bgr) {
 
 }  // namespace
 
+OverlayPoint overlay_point(double x, double y, bool pixels, const OverlayCamera& K) {
+  OverlayPoint p;
+  p.valid = std::isfinite(x) && std::isfinite(y);
+  if (!p.valid) return p;
+  if (pixels) {  // undistorted model pixels: back to normalized first
+    x = (x - K.cx) / K.fx;
+    y = (y - K.cy) / K.fy;
+  }
+  const Eigen::Vector2d d = render::distort(Eigen::Vector2d(x, y), K.distortion);  // [6.17] after the lens
+  p.u = K.cx + K.fx * d.x();
+  p.v = K.cy + K.fy * d.y();
+  return p;
+}
+
+std::vector<OverlayPoint> overlay_line(double rho, double theta, bool pixels, const OverlayCamera& K) {
+  if (!std::isfinite(rho) || !std::isfinite(theta)) return {};
+  // In undistorted normalized coordinates: n . x = c, |n| = 1 [6.27].
+  Eigen::Vector2d n(std::cos(theta), std::sin(theta));
+  double c = rho;
+  if (pixels) {  // u = cx + fx x, v = cy + fy y
+    c = rho - n.x() * K.cx - n.y() * K.cy;
+    n = Eigen::Vector2d(n.x() * K.fx, n.y() * K.fy);
+    c /= n.norm();
+    n.normalize();
+  }
+  // The image's rectangle, a quarter wider each way; x(t) = c n + t d clipped to it (Liang-Barsky).
+  const Eigen::Vector2d lo(-K.cx / K.fx, -K.cy / K.fy), hi((K.width - K.cx) / K.fx, (K.height - K.cy) / K.fy);
+  const Eigen::Vector2d box_lo = lo - 0.25 * (hi - lo), box_hi = hi + 0.25 * (hi - lo);
+  const Eigen::Vector2d o = c * n, d(-n.y(), n.x());
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(d[i]) < 1e-15) {
+      if (o[i] < box_lo[i] || o[i] > box_hi[i]) return {};
+      continue;
+    }
+    double a = (box_lo[i] - o[i]) / d[i], b = (box_hi[i] - o[i]) / d[i];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  if (!(t0 < t1)) return {};
+  constexpr int kSegments = 64;
+  std::vector<OverlayPoint> polyline;
+  polyline.reserve(kSegments + 1);
+  for (int k = 0; k <= kSegments; ++k) {
+    const Eigen::Vector2d x = o + (t0 + (t1 - t0) * k / kSegments) * d;
+    polyline.push_back(overlay_point(x.x(), x.y(), false, K));
+  }
+  return polyline;
+}
+
 std::string camera_file_stem(const std::string& camera) {
   std::string stem;
   for (char c : camera) {
@@ -244,7 +295,7 @@ void draw_segments(Camera& cam, const std::vector<OverlayPoint>& measured) {
   }
 }
 
-// The trajectories blended in, then the desired and measured points, then the text.
+// The trajectories blended in, then the desired and measured lines and points, then the text.
 void draw_overlay(cv::Mat& bgr, const Camera& cam, std::int64_t iteration, const CameraOverlay& overlay) {
   for (int v = 0; v < bgr.rows; ++v) {
     const std::uint8_t* a = cam.trail.ptr<std::uint8_t>(v);
@@ -255,6 +306,13 @@ void draw_overlay(cv::Mat& bgr, const Camera& cam, std::int64_t iteration, const
         px[u][c] = static_cast<std::uint8_t>((px[u][c] * (255 - a[u]) + kTrajectory[c] * a[u] + 127) / 255);
     }
   }
+  const auto polyline = [&](const std::vector<OverlayPoint>& line, const cv::Scalar& colour, int thickness) {
+    for (std::size_t i = 1; i < line.size(); ++i)
+      if (drawable(line[i - 1]) && drawable(line[i]))
+        cv::line(bgr, subpixel(line[i - 1]), subpixel(line[i]), colour, thickness, cv::LINE_AA, kShift);
+  };
+  for (const auto& line : overlay.desired_lines) polyline(line, kDesired, 1);
+  for (const auto& line : overlay.measured_lines) polyline(line, kMeasured, 2);
   constexpr int r_desired = 6, arm = 5, r_measured = 3;
   for (const OverlayPoint& p : overlay.desired) {
     if (!drawable(p)) continue;

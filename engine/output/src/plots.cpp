@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <system_error>
+#include <utility>
 
 #include <plplot.h>
 
@@ -25,6 +27,16 @@ ImagePoint image_point_from_features(std::string label, const std::string& x_nam
   p.x_desired_column = columns::s_star(x_name);
   p.y_desired_column = columns::s_star(y_name);
   return p;
+}
+
+ImageLine image_line_from_features(std::string label, const std::string& rho_name, const std::string& theta_name) {
+  ImageLine l;
+  l.label = std::move(label);
+  l.rho_column = columns::s(rho_name);
+  l.theta_column = columns::s(theta_name);
+  l.rho_desired_column = columns::s_star(rho_name);
+  l.theta_desired_column = columns::s_star(theta_name);
+  return l;
 }
 
 std::vector<std::string> image_trajectory_files(const std::vector<ImageView>& views) {
@@ -243,6 +255,29 @@ void mark(double x, double y, const char* symbol, double scale = 1.0) {
   plschr(0.0, 1.0);
 }
 
+// The image line x cos(theta) + y sin(theta) = rho [6.27] clipped to the
+// window (Liang-Barsky) and drawn with the current pen; returns a point for
+// its label (a tenth of the way in from one end), none when the line misses
+// the window.
+std::optional<std::pair<double, double>> draw_image_line(double rho, double theta, const Range& xw, const Range& yw) {
+  const double nx = std::cos(theta), ny = std::sin(theta);
+  const double ox = rho * nx, oy = rho * ny, dx = -ny, dy = nx;  // x(t) = o + t d
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  const auto clip = [&](double o, double d, const Range& w) {
+    if (std::abs(d) < 1e-15) return o >= w.lo && o <= w.hi;
+    double a = (w.lo - o) / d, b = (w.hi - o) / d;
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    return true;
+  };
+  if (!clip(ox, dx, xw) || !clip(oy, dy, yw) || !(t0 < t1)) return std::nullopt;
+  const PLFLT xs[2] = {ox + t0 * dx, ox + t1 * dx}, ys[2] = {oy + t0 * dy, oy + t1 * dy};
+  plline(2, xs, ys);
+  const double t = t0 + 0.1 * (t1 - t0);
+  return std::make_pair(ox + t * dx, oy + t * dy);
+}
+
 // Page layout shared by the 2-D plots: a viewport leaving room on the right
 // for the legend.
 constexpr double kVpLeft = 0.10, kVpRight = 0.80, kVpBottom = 0.11, kVpTop = 0.90;
@@ -402,6 +437,52 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const Imag
   }
 
   std::vector<LegendEntry> entries;
+  // The lines: initial (dashed), final (solid), desired (dotted, foreground),
+  // in the point series' colours after the points'.
+  bool any_line = false;
+  for (std::size_t i = 0; i < view.lines.size(); ++i) {
+    const ImageLine& l = view.lines[i];
+    const int c = PlotStream::series(static_cast<int>(view.points.size() + i));
+    std::size_t huge_line = 0;
+    const std::vector<double> rho = plotted(log, l.rho_column, huge_line), theta = plotted(log, l.theta_column, huge_line);
+    std::optional<std::size_t> first, last;
+    for (std::size_t k = 0; k < rho.size(); ++k)
+      if (std::isfinite(rho[k]) && std::isfinite(theta[k])) {
+        if (!first) first = k;
+        last = k;
+      }
+    const std::string name = l.label.empty() ? "line " + std::to_string(i + 1)
+                             : l.label.find_first_not_of("0123456789") == std::string::npos ? "line " + l.label
+                                                                                             : plain(l.label);
+    if (!first) {
+      warnings.push_back("no finite position of " + name + " to draw");
+      continue;
+    }
+    any_line = true;
+    color(c);
+    pllsty(2);
+    plwidth(1.5);
+    const auto p0 = draw_image_line(rho[*first], theta[*first], xw, yw);
+    pllsty(1);
+    plwidth(2.5);
+    draw_image_line(rho[*last], theta[*last], xw, yw);
+    if (p0 && !l.label.empty()) {
+      color(detail::kForeground);
+      plptex(p0->first, p0->second, 1.0, 0.0, 0.0, plain(l.label).c_str());
+    }
+    if (!l.rho_desired_column.empty()) {
+      const std::vector<double> rd = plotted(log, l.rho_desired_column, huge_line),
+                                td = plotted(log, l.theta_desired_column, huge_line);
+      if (!rd.empty() && std::isfinite(rd.back()) && std::isfinite(td.back())) {
+        color(detail::kForeground);
+        pllsty(3);
+        plwidth(1.5);
+        draw_image_line(rd.back(), td.back(), xw, yw);
+        pllsty(1);
+      }
+    }
+    entries.push_back({name, c});
+  }
   for (std::size_t i = 0; i < tracks.size(); ++i) {
     const Track& t = tracks[i];
     const int c = PlotStream::series(static_cast<int>(i));
@@ -441,8 +522,16 @@ void plot_image_trajectories(const RunLog& log, const PlotSpec& spec, const Imag
     color(detail::kForeground);
     mark(t.x_star, t.y_star, kDesiredMark, 1.2);
   }
-  entries.push_back({"initial", detail::kMuted, false, 1, kInitialMark, 1.3});
-  entries.push_back({"desired", detail::kForeground, false, 1, kDesiredMark, 1.2});
+  if (!tracks.empty()) {
+    entries.push_back({"initial", detail::kMuted, false, 1, kInitialMark, 1.3});
+    entries.push_back({"desired", detail::kForeground, false, 1, kDesiredMark, 1.2});
+  }
+  if (any_line) {  // " line" only when the points' marks are in the legend too
+    const std::string of = tracks.empty() ? "" : " line";
+    entries.push_back({"initial" + of, detail::kMuted, true, 2});
+    entries.push_back({"final" + of, detail::kMuted, true, 1});
+    entries.push_back({"desired" + of, detail::kForeground, true, 3});
+  }
   legend(entries, kOutsideRight, 0.02, 0.0);
   {
     // The title centred on the page, at the plot's top: with a camera's name it is long.
@@ -734,7 +823,20 @@ void plot_features(const RunLog& log, const PlotSpec& spec, const std::vector<st
 
 void check_view(const RunLog& log, const ImageView& view, std::size_t index) {
   const std::string which = "image_trajectories: view " + std::to_string(index) + " (camera '" + view.camera + "')";
-  if (view.points.empty()) throw std::invalid_argument("write_plots: " + which + " has no image point");
+  if (view.points.empty() && view.lines.empty())
+    throw std::invalid_argument("write_plots: " + which + " has no image point or line");
+  if (!view.lines.empty() && !view.area)
+    throw std::invalid_argument("write_plots: " + which + " has lines but no area (the image's border)");
+  for (const ImageLine& l : view.lines) {
+    require_column(log, l.rho_column, which.c_str(), "image_views[].lines[].rho_column");
+    require_column(log, l.theta_column, which.c_str(), "image_views[].lines[].theta_column");
+    if (l.rho_desired_column.empty() != l.theta_desired_column.empty())
+      throw std::invalid_argument("write_plots: " + which + ": line '" + l.label + "' names one desired column of two");
+    if (!l.rho_desired_column.empty()) {
+      require_column(log, l.rho_desired_column, which.c_str(), "image_views[].lines[].rho_desired_column");
+      require_column(log, l.theta_desired_column, which.c_str(), "image_views[].lines[].theta_desired_column");
+    }
+  }
   for (const ImagePoint& p : view.points) {
     require_column(log, p.x_column, which.c_str(), "image_views[].points[].x_column");
     require_column(log, p.y_column, which.c_str(), "image_views[].points[].y_column");

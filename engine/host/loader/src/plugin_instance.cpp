@@ -116,32 +116,47 @@ std::vector<FeatureRow> PluginInstance::feature_rows() const {
     r.kind = info.kind;
     r.point = info.point;
     r.units = info.units;
-    if (r.kind != SERVOSIM_FEATURE_GENERIC && r.kind != SERVOSIM_FEATURE_IMAGE_X && r.kind != SERVOSIM_FEATURE_IMAGE_Y)
+    r.line = info.line;  // 0 from a 2.3 plugin (zeroed above), which declares no line kind
+    const bool is_point = r.kind == SERVOSIM_FEATURE_IMAGE_X || r.kind == SERVOSIM_FEATURE_IMAGE_Y;
+    const bool is_line = r.kind == SERVOSIM_FEATURE_LINE_RHO || r.kind == SERVOSIM_FEATURE_LINE_THETA;
+    if (r.kind != SERVOSIM_FEATURE_GENERIC && !is_point && !is_line)
       throw bad(row, "gave the unknown kind " + std::to_string(r.kind));
-    if (r.kind != SERVOSIM_FEATURE_GENERIC) {
-      if (r.point < 0) throw bad(row, "declared an image coordinate without its point index");
-      if (r.units != SERVOSIM_IMAGE_NORMALIZED && r.units != SERVOSIM_IMAGE_PIXELS)
-        throw bad(row, "gave the unknown image units " + std::to_string(r.units));
-    }
+    if (is_point && r.point < 0) throw bad(row, "declared an image coordinate without its point index");
+    if (is_line && r.line < 0) throw bad(row, "declared an image line's row without its line index");
+    if ((is_point || is_line) && r.units != SERVOSIM_IMAGE_NORMALIZED && r.units != SERVOSIM_IMAGE_PIXELS)
+      throw bad(row, "gave the unknown image units " + std::to_string(r.units));
     rows.push_back(std::move(r));
   }
-  // Every image point has exactly one x and one y row, in the same units.
-  std::map<int, std::pair<int, int>> points;  // point -> (x row, y row)
-  for (int row = 0; row < k; ++row) {
-    const FeatureRow& r = rows[static_cast<std::size_t>(row)];
-    if (r.kind == SERVOSIM_FEATURE_GENERIC) continue;
-    auto& [x, y] = points.try_emplace(r.point, -1, -1).first->second;
-    int& slot = r.kind == SERVOSIM_FEATURE_IMAGE_X ? x : y;
-    if (slot >= 0) throw bad(row, "declared a second " + std::string(r.kind == SERVOSIM_FEATURE_IMAGE_X ? "x" : "y") +
-                                      " of image point " + std::to_string(r.point));
-    slot = row;
-  }
-  for (const auto& [point, xy] : points) {
-    if (xy.first < 0 || xy.second < 0)
-      throw bad(xy.first < 0 ? xy.second : xy.first,
-                "declared image point " + std::to_string(point) + " without its " + (xy.first < 0 ? "x" : "y"));
-    if (rows[static_cast<std::size_t>(xy.first)].units != rows[static_cast<std::size_t>(xy.second)].units)
-      throw bad(xy.second, "declared image point " + std::to_string(point) + " with x and y in different units");
+  // Every image point has exactly one x and one y row, every image line one
+  // rho and one theta row, both in the same units.
+  struct Pair {
+    int32_t first, second;  // the two kinds
+    const char* what;       // "image point"
+    const char *first_name, *second_name;
+  };
+  for (const Pair& pair : {Pair{SERVOSIM_FEATURE_IMAGE_X, SERVOSIM_FEATURE_IMAGE_Y, "image point", "x", "y"},
+                           Pair{SERVOSIM_FEATURE_LINE_RHO, SERVOSIM_FEATURE_LINE_THETA, "image line", "rho", "theta"}}) {
+    std::map<int, std::pair<int, int>> members;  // index -> (first row, second row)
+    for (int row = 0; row < k; ++row) {
+      const FeatureRow& r = rows[static_cast<std::size_t>(row)];
+      if (r.kind != pair.first && r.kind != pair.second) continue;
+      const int index = pair.first == SERVOSIM_FEATURE_LINE_RHO ? r.line : r.point;
+      auto& [a, b] = members.try_emplace(index, -1, -1).first->second;
+      int& slot = r.kind == pair.first ? a : b;
+      if (slot >= 0)
+        throw bad(row, "declared a second " + std::string(r.kind == pair.first ? pair.first_name : pair.second_name) +
+                           " of " + pair.what + " " + std::to_string(index));
+      slot = row;
+    }
+    for (const auto& [index, ab] : members) {
+      if (ab.first < 0 || ab.second < 0)
+        throw bad(ab.first < 0 ? ab.second : ab.first, "declared " + std::string(pair.what) + " " +
+                                                           std::to_string(index) + " without its " +
+                                                           (ab.first < 0 ? pair.first_name : pair.second_name));
+      if (rows[static_cast<std::size_t>(ab.first)].units != rows[static_cast<std::size_t>(ab.second)].units)
+        throw bad(ab.second, "declared " + std::string(pair.what) + " " + std::to_string(index) + " with " +
+                                 pair.first_name + " and " + pair.second_name + " in different units");
+    }
   }
   return rows;
 }

@@ -83,6 +83,15 @@
  *        host: no distortion). A 2.2 plugin runs unchanged; a 2.3 plugin in a
  *        2.2 host finds no camera_image service (the SDK says so) and zero
  *        distortion.
+ *   2.4  (2026-12) Image lines. servosim_feature_kind gains
+ *        SERVOSIM_FEATURE_LINE_RHO and SERVOSIM_FEATURE_LINE_THETA, the
+ *        (rho, theta) rows of an image line x cos(theta) + y sin(theta) = rho
+ *        [6.27] of the sensor's camera, and servosim_feature_info gains
+ *        `line`, the line's index shared by its two rows, so that the host
+ *        draws lines on frames and plots as it draws points. A plugin
+ *        declares these kinds only when the host's struct holds `line`
+ *        (SERVOSIM_HAS_FIELD; the SDK does so and declares GENERIC rows to a
+ *        2.3 host, which refuses unknown kinds). A 2.3 plugin runs unchanged.
  *   (version 1, 2026-12: fixed-size structs, sizes had to match exactly.)
  * ---------------------------------------------------------------------------
  *
@@ -110,7 +119,7 @@ extern "C" {
 #endif
 
 #define SERVOSIM_ABI_VERSION 2u
-#define SERVOSIM_ABI_REVISION 3u /* the latest revision this header describes: 2.3 */
+#define SERVOSIM_ABI_REVISION 4u /* the latest revision this header describes: 2.4 */
 #define SERVOSIM_ENTRY_POINT "servosim_plugin_entry"
 
 /* The size of `type` up to and including `field`. */
@@ -331,7 +340,10 @@ typedef struct servosim_create_info {
 typedef enum servosim_feature_kind {
   SERVOSIM_FEATURE_GENERIC = 0, /* nothing more is declared */
   SERVOSIM_FEATURE_IMAGE_X = 1, /* the x coordinate of image point `point` of the sensor's camera */
-  SERVOSIM_FEATURE_IMAGE_Y = 2  /* its y coordinate */
+  SERVOSIM_FEATURE_IMAGE_Y = 2, /* its y coordinate */
+  SERVOSIM_FEATURE_LINE_RHO = 3,  /* 2.4: the rho of image line `line` of the sensor's camera,
+                                     x cos(theta) + y sin(theta) = rho [6.27] (u, v for pixel units) */
+  SERVOSIM_FEATURE_LINE_THETA = 4 /* 2.4: its theta (radians) */
 } servosim_feature_kind;
 
 typedef enum servosim_image_units {
@@ -348,7 +360,9 @@ typedef struct servosim_feature_info {
                         the host wraps s - s* into (-period/2, period/2] */
   int32_t kind;      /* servosim_feature_kind */
   int32_t point;     /* IMAGE_X / IMAGE_Y: the index of the point, shared by its x and y rows */
-  int32_t units;     /* IMAGE_X / IMAGE_Y: servosim_image_units */
+  int32_t units;     /* IMAGE_X / IMAGE_Y / LINE_RHO / LINE_THETA: servosim_image_units */
+  int32_t line;      /* 2.4: LINE_RHO / LINE_THETA: the index of the line, shared by its rho and theta rows.
+                        Declare the LINE_ kinds only when the host's struct holds this field. */
 } servosim_feature_info;
 #define SERVOSIM_FEATURE_INFO_SIZE_2_0 SERVOSIM_FIELD_END(servosim_feature_info, units)
 

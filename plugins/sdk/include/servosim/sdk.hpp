@@ -71,7 +71,9 @@ enum class GeometryKind : int32_t {
 enum class FeatureKind : int32_t {
   Generic = SERVOSIM_FEATURE_GENERIC,
   ImageX = SERVOSIM_FEATURE_IMAGE_X,
-  ImageY = SERVOSIM_FEATURE_IMAGE_Y
+  ImageY = SERVOSIM_FEATURE_IMAGE_Y,
+  LineRho = SERVOSIM_FEATURE_LINE_RHO,     // ABI 2.4
+  LineTheta = SERVOSIM_FEATURE_LINE_THETA  // ABI 2.4
 };
 
 enum class ImageUnits : int32_t { Normalized = SERVOSIM_IMAGE_NORMALIZED, Pixels = SERVOSIM_IMAGE_PIXELS };
@@ -256,14 +258,16 @@ class Context {
 };
 
 // What one row of s is (servosim_feature_info). A sensor whose rows are image
-// points declares it, so that the host draws them (per camera, in the right
-// units) without guessing from names.
+// points or image lines declares it, so that the host draws them (per camera,
+// in the right units) without guessing from names. Line rows reach a host
+// older than ABI 2.4 as generic rows (it knows no line kind).
 struct FeatureInfo {
   std::string name;        // short column name, [A-Za-z0-9_]+
   double period = 0.0;     // 2*pi, pi for angles; 0 otherwise
   FeatureKind kind = FeatureKind::Generic;
   int point = -1;          // ImageX / ImageY: the point's index, shared by its x and y rows
   ImageUnits units = ImageUnits::Normalized;
+  int line = -1;           // LineRho / LineTheta: the line's index, shared by its rho and theta rows
 };
 
 // The x (or y) row of image point `point`.
@@ -272,6 +276,14 @@ inline FeatureInfo image_x(std::string name, int point, ImageUnits units = Image
 }
 inline FeatureInfo image_y(std::string name, int point, ImageUnits units = ImageUnits::Normalized) {
   return FeatureInfo{std::move(name), 0.0, FeatureKind::ImageY, point, units};
+}
+// The rho (or theta) row of image line `line`, x cos(theta) + y sin(theta) =
+// rho [6.27]; theta's period is 2 pi for a directed line, pi for an undirected one.
+inline FeatureInfo line_rho(std::string name, int line, ImageUnits units = ImageUnits::Normalized) {
+  return FeatureInfo{std::move(name), 0.0, FeatureKind::LineRho, -1, units, line};
+}
+inline FeatureInfo line_theta(std::string name, int line, double period, ImageUnits units = ImageUnits::Normalized) {
+  return FeatureInfo{std::move(name), period, FeatureKind::LineTheta, -1, units, line};
 }
 
 // What the host asks of one measure() (servosim_measure_request).
@@ -480,7 +492,7 @@ class Sensor {
   // an ordinary value: the host wraps s - s* into (-period/2, period/2].
   virtual double feature_period(int /*row*/) const { return 0.0; }
   // Everything about a row; by default its name and period. Override to
-  // declare image points (image_x / image_y).
+  // declare image points (image_x / image_y) or lines (line_rho / line_theta).
   virtual FeatureInfo feature_info(int row) const {
     FeatureInfo info;
     info.name = feature_name(row);
@@ -893,9 +905,13 @@ servosim_status feature_info(void* self, int32_t row, servosim_feature_info* out
     in->name_buffer = std::move(info.name);
     out->name = in->name_buffer.c_str();
     if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, period)) out->period = info.period;
+    const bool is_line = info.kind == FeatureKind::LineRho || info.kind == FeatureKind::LineTheta;
+    const bool host_has_lines = SERVOSIM_HAS_FIELD(out, servosim_feature_info, line);
+    if (is_line && !host_has_lines) info.kind = FeatureKind::Generic;  // a 2.3 host refuses unknown kinds
     if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, kind)) out->kind = static_cast<int32_t>(info.kind);
     if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, point)) out->point = info.point;
     if (SERVOSIM_HAS_FIELD(out, servosim_feature_info, units)) out->units = static_cast<int32_t>(info.units);
+    if (host_has_lines) out->line = info.line;
   });
 }
 

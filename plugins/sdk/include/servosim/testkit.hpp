@@ -272,6 +272,7 @@ struct Row {
   int32_t kind = SERVOSIM_FEATURE_GENERIC;
   int32_t point = 0;
   int32_t units = SERVOSIM_IMAGE_NORMALIZED;
+  int32_t line = 0;
 };
 
 // One measure().
@@ -365,7 +366,7 @@ class SensorUnderTest {
       info.struct_size = sizeof info;
       const servosim_status st = plugin_.sensor->feature_info(self_, r, &info);
       if (st != SERVOSIM_OK) throw std::runtime_error("testkit: feature_info(" + std::to_string(r) + ") failed: " + error());
-      out.push_back(Row{info.name ? info.name : "(null)", info.period, info.kind, info.point, info.units});
+      out.push_back(Row{info.name ? info.name : "(null)", info.period, info.kind, info.point, info.units, info.line});
     }
     return out;
   }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "servosim/render/distortion.hpp"
 #include "servosim/render/image.hpp"
 
 namespace servosim::output {
@@ -23,7 +24,33 @@ struct OverlayPoint {
 struct CameraOverlay {
   std::vector<OverlayPoint> measured;  // the image points of s: point i of the sensors on this camera
   std::vector<OverlayPoint> desired;   // the same points of s*
+  // The image lines of s and s*, each as a polyline of pixels (the caller
+  // samples a line through the lens, so a distorted one is a curve; a line
+  // not measured is empty, an invalid sample breaks the polyline).
+  std::vector<std::vector<OverlayPoint>> measured_lines, desired_lines;
 };
+
+// A camera as the controller's model has it (its intrinsics and
+// distortion): the image features of s and s* are in its coordinates, and
+// are drawn where that model sees them (on the true image, where the model's
+// errors show).
+struct OverlayCamera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int width = 0, height = 0;
+  render::Distortion distortion{};
+};
+
+// An image point of the model (normalized x, y, or undistorted model pixels
+// when `pixels`) as the pixel where the model sees it: its distortion and
+// intrinsics [6.17]. Invalid when x or y is not finite.
+OverlayPoint overlay_point(double x, double y, bool pixels, const OverlayCamera& model);
+
+// The image line x cos(theta) + y sin(theta) = rho [6.27] of the model (u, v
+// for x, y when `pixels`) as a polyline of pixels: 65 samples along its part
+// inside the image widened by a quarter each way (for the lens), each put
+// through overlay_point, so that a distorted model draws it curved. Empty
+// when rho or theta is not finite or the line misses that area.
+std::vector<OverlayPoint> overlay_line(double rho, double theta, bool pixels, const OverlayCamera& model);
 
 struct FrameOptions {
   int every = 0;        // a PNG every N iterations (0: none); iteration 0 and the last are always written when N > 0
@@ -44,8 +71,9 @@ std::string camera_file_stem(const std::string& camera);
 //                                        far blue, black where nothing was drawn; the range written in a corner)
 //   <stem>.avi                           MJPEG in AVI (OpenCV's built-in writer), every rendered frame, overlaid
 // Overlay: each measured point's trajectory so far (thin yellow polyline,
-// broken where the point was invalid), the desired points (green circle and
-// cross), the measured points (red dots), "<camera>  it <N>" bottom left.
+// broken where the point was invalid), the desired lines (thin green), the
+// measured lines (red), the desired points (green circle and cross), the
+// measured points (red dots), "<camera>  it <N>" bottom left.
 //
 // Nothing stale, nothing half-written: at construction every frame_*.png and
 // depth_*.png of run_dir/frames/*/ (only names of this form, and their

@@ -43,6 +43,19 @@ struct ImagePoint {
 // columns s_<x_name>, s_<y_name>, desired sstar_<x_name>, sstar_<y_name>.
 ImagePoint image_point_from_features(std::string label, const std::string& x_name, const std::string& y_name);
 
+// One image line of plot (a), x cos(theta) + y sin(theta) = rho [6.27] in
+// the view's units: drawn at its first and last finite positions in the log
+// and at its desired position (the last row's).
+struct ImageLine {
+  std::string label;  // written at the initial line, e.g. "1"
+  std::string rho_column, theta_column;
+  std::string rho_desired_column, theta_desired_column;  // may both be empty: no desired line
+};
+
+// The line whose (rho, theta) are the feature components rho_name,
+// theta_name: columns s_<..> and sstar_<..>.
+ImageLine image_line_from_features(std::string label, const std::string& rho_name, const std::string& theta_name);
+
 // A rectangle of the image plane (normalized or pixels, as the view's units).
 struct ImageArea {
   double x_min = 0, x_max = 0, y_min = 0, y_max = 0;
@@ -53,13 +66,14 @@ enum class ImageUnits {
   pixels,      // u, v
 };
 
-// One camera's image for plot (a): its points, their units and the image's
-// border. One PNG per view.
+// One camera's image for plot (a): its points and lines, their units and the
+// image's border. One PNG per view.
 struct ImageView {
   std::string camera;              // the camera's name: in the title, and in the file name from the second view on
-  std::vector<ImagePoint> points;  // at least one
+  std::vector<ImagePoint> points;  // at least one point or one line
   ImageUnits units = ImageUnits::normalized;
   std::optional<ImageArea> area;   // the image's border, drawn in gray and always in view (min < max)
+  std::vector<ImageLine> lines;    // drawn clipped to the plot's window; a view with lines needs its area
 };
 
 // The file names of the views' image-trajectory plots, in order:

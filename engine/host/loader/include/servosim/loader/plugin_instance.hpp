@@ -18,8 +18,9 @@ struct FeatureRow {
   std::string name;  // [A-Za-z0-9_]+
   double period = 0.0;
   int32_t kind = SERVOSIM_FEATURE_GENERIC;  // servosim_feature_kind
-  int point = -1;                           // image rows: the point's index
+  int point = -1;                           // image point rows: the point's index
   int32_t units = SERVOSIM_IMAGE_NORMALIZED;
+  int line = -1;                            // image line rows (ABI 2.4): the line's index
 };
 
 class PluginInstance {
