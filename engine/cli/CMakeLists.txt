@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-add_executable(servosim main.cpp output_dir.cpp run_frames.cpp run_outputs.cpp)
+add_executable(servosim main.cpp analyze_command.cpp output_dir.cpp run_frames.cpp run_outputs.cpp sweep_command.cpp)
 target_link_libraries(servosim PRIVATE servosim_host servosim_world servosim_render servosim_output CLI11::CLI11
                       opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(servosim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

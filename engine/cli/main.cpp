@@ -21,9 +21,11 @@
 #include <string>
 #include <iostream>
 
+#include "analyze_command.hpp"
 #include "output_dir.hpp"
 #include "run_frames.hpp"
 #include "run_outputs.hpp"
+#include "sweep_command.hpp"
 #include "servosim/host/jacobian_check.hpp"
 #include "servosim/host/model.hpp"
 #include "servosim/host/camera_images.hpp"
@@ -299,8 +301,33 @@ int main(int argc, char** argv) {
       preview_cmd->add_option("-o,--out", opt.out, "Output directory (default: out/<scene name>); writes DIR/preview/");
   preview_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
 
+  cli::AnalyzeOptions analyze_opt;
+  CLI::App* analyze_cmd = cli::add_analyze_command(app, analyze_opt);
+
   CLI::App* plugins_cmd = app.add_subcommand("plugins", "List the plugins found, their kind, version and parameters");
   plugins_cmd->add_option("-P,--plugin-path", opt.plugin_path, "Extra plugin directory (searched first)");
+
+  cli::SweepOptions sweep_opt;
+  CLI::App* sweep_cmd =
+      app.add_subcommand("sweep", "Run a sweep's samples (docs/sweeps.md) on every core; write results.csv, summary.json");
+  sweep_cmd->add_option("sweep", sweep_opt.file, "Sweep file (YAML)")->required()->check(CLI::ExistingFile);
+  sweep_cmd->add_option("-o,--out", sweep_opt.out, "Output directory (default: out/sweeps/<sweep name>)");
+  sweep_cmd->add_option("-j,--workers", sweep_opt.workers, "Samples run at once (default: every core)")
+      ->check(CLI::NonNegativeNumber);
+  sweep_cmd->add_option("--shard", sweep_opt.shard,
+                        "i/N: only the samples whose index modulo N is i (0 <= i < N), for a batch job array; "
+                        "join the shards with servosim merge");
+  sweep_cmd->add_flag("-q,--quiet", sweep_opt.quiet, "Print nothing but errors");
+  sweep_cmd->add_option("-P,--plugin-path", sweep_opt.plugin_path, "Extra plugin directory (searched first)");
+  sweep_cmd->footer("Exit codes: 0 every sample ran (whatever its outcome), 2 bad input, 4 an output could not be\n"
+                    "written, 130 / 143 interrupted (the samples that ran are written).");
+
+  cli::MergeOptions merge_opt;
+  CLI::App* merge_cmd = app.add_subcommand("merge", "Join the outputs of a sweep's shards (--shard i/N) into the whole's");
+  merge_cmd->add_option("shards", merge_opt.shard_dirs, "The shards' output directories")->required()
+      ->check(CLI::ExistingDirectory);
+  merge_cmd->add_option("-o,--out", merge_opt.out, "Output directory of the merged sweep")->required();
+  merge_cmd->add_flag("-q,--quiet", merge_opt.quiet, "Print nothing but errors");
 
   try {
     app.parse(argc, argv);
@@ -314,7 +341,13 @@ int main(int argc, char** argv) {
     if (*run_cmd) return run(opt);
     if (*check_cmd) return check(opt);
     if (*preview_cmd) return preview(opt);
+    if (*analyze_cmd) return cli::analyze_command(analyze_opt);
     if (*plugins_cmd) return plugins(opt);
+    if (*sweep_cmd) {
+      catch_interrupts();
+      return cli::sweep_command(sweep_opt, &g_interrupt);
+    }
+    if (*merge_cmd) return cli::merge_command(merge_opt);
   } catch (const scene::SceneError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kBadInput;

@@ -11,6 +11,7 @@
 
 #include "servosim/output/file_io.hpp"
 #include "servosim/output/plots.hpp"
+#include "servosim/output/sweep_results.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,7 +21,8 @@ namespace {
 
 bool is_run_output(const std::string& name) {
   using namespace output::plot_files;
-  for (const char* f : {"log.csv", "summary.json", image_trajectories, velocity, error, camera_trajectory, features})
+  for (const char* f : {"log.csv", "summary.json", image_trajectories, velocity, error, camera_trajectory, features,
+                        output::sweep_files::results})
     if (name == f) return true;
   const auto ends_with = [&](const std::string& suffix) {
     return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;

@@ -18,8 +18,8 @@ class OutputDir {
  public:
   // Creates `path` (and its parents) if needed, checks it is a writable
   // directory, takes its lock (DIR/.servosim.lock, flock: released when this
-  // process ends, whatever ends it) and removes the files an earlier run
-  // wrote there (log.csv, summary.json, the plots, partial files). Throws
+  // process ends, whatever ends it) and removes the files an earlier run or sweep
+  // wrote there (log.csv, results.csv, summary.json, the plots, partial files). Throws
   // OutputError: an empty name, a path that is a file, not writable, too long,
   // or a directory in use by another run.
   explicit OutputDir(const std::string& path);

@@ -14,6 +14,7 @@ add_library(servosim_output
   src/plot_process.cpp
   src/plplot_stream.cpp
   src/frames.cpp
+  src/sweep_results.cpp
 )
 add_library(servosim::output ALIAS servosim_output)
 target_include_directories(servosim_output PUBLIC

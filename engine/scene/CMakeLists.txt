@@ -9,6 +9,7 @@ add_library(servosim_scene
   src/scene_error.cpp
   src/scene_file.cpp
   src/scene_loader.cpp
+  src/sweep_loader.cpp
   src/yaml_tree.cpp
 )
 add_library(servosim::scene ALIAS servosim_scene)

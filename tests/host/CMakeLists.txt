@@ -51,6 +51,11 @@ target_link_libraries(host_task_jacobian_test PRIVATE servosim_robot)
 servosim_host_test(arm_scenes_test camera_points proximity regulator host_fixture_twist_controller_2_1)
 target_link_libraries(host_arm_scenes_test PRIVATE servosim_robot)
 
+# servosim analyze: the task at a configuration, its virtual link and stability products.
+find_package(nlohmann_json 3.10 REQUIRED)
+servosim_host_test(analysis_test servosim camera_points camera_sphere proximity regulator)
+target_link_libraries(host_analysis_test PRIVATE nlohmann_json::nlohmann_json)
+
 # servosim preview: the cameras rendered headless (engine/render), read back with OpenCV.
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 servosim_host_test(preview_test servosim)
@@ -59,3 +64,6 @@ target_include_directories(host_preview_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIR
 
 # The closed loop through pixels: the sensors' rendered mode in whole runs.
 servosim_host_test(rendered_scenes_test camera_points pose3d regulator)
+
+# Sweeps: samples, workers, shards and merge, the sweep file's errors.
+servosim_host_test(sweep_test servosim camera_points pose3d regulator)

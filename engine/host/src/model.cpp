@@ -65,6 +65,12 @@ Model::Model(scene::Scene scene, const loader::PluginRegistry& registry) : scene
                         "controller", "the controller");
 }
 
+Model::Model(const Model& base, scene::Scene varied)
+    : scene_(std::move(varied)),
+      world_(std::make_shared<const world::WorldModel>(base.world().with_initial_poses(scene_))),
+      sensors_(base.sensors_),
+      controller_(base.controller_) {}
+
 std::string Model::sensor_label(std::size_t i) const {
   return "sensors[" + std::to_string(i) + "] (" + scene_.sensors.at(i).name + ")";
 }

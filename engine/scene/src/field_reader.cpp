@@ -5,10 +5,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <utility>
 
 #include "echo.hpp"
+#include "scene_file.hpp"
 #include "servosim/scene/limits.hpp"
 #include "servosim/scene/suggest.hpp"
 
@@ -302,6 +304,33 @@ Vector3 read_vector3_in(const YamlNode& node, const std::string& path, double bo
     if (!(std::abs(v[static_cast<Eigen::Index>(i)]) <= bound))
       fail_expected(node.items[i], index_path(path, i), range_text(-bound, bound, unit));
   return v;
+}
+
+std::string resolve_path(const YamlNode& node, const std::string& written) {
+  namespace fs = std::filesystem;
+  const fs::path path(written);
+  if (path.is_absolute()) return path.lexically_normal().string();
+  std::error_code ec;
+  const fs::path file = fs::absolute(node.mark.file, ec);
+  return (file.parent_path() / path).lexically_normal().string();
+}
+
+std::string read_file_name(const YamlNode& node, const std::string& path, std::uintmax_t max_bytes,
+                           const std::string& what) {
+  const std::string written = read_string(node, path);
+  if (const auto problem = path_problem(written))
+    fail(node.mark, path, "expected a file name, got " + echoed(written) + ": " + *problem);
+  const std::string resolved = resolve_path(node, written);
+  const FileCheck check = check_regular_file(resolved, max_bytes, "a " + what);
+  if (check.problem == "no such file")
+    fail(node.mark, path,
+         "no " + what + " " + echoed(written, kEchoPathChars) + " (looked for " + printable(resolved, kEchoPathChars) +
+             ")");
+  if (!check.problem.empty())
+    fail(node.mark, path,
+         "cannot read " + what + " " + echoed(written, kEchoPathChars) + " (looked for " +
+             printable(resolved, kEchoPathChars) + "): " + check.problem);
+  return resolved;
 }
 
 }  // namespace servosim::scene::detail

@@ -3,6 +3,7 @@
 // expected and what was found.
 #pragma once
 
+#include <cstdint>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -68,6 +69,16 @@ bool read_bool(const YamlNode& node, const std::string& path);
 Vector3 read_vector3(const YamlNode& node, const std::string& path);
 // Each component in [-bound, bound].
 Vector3 read_vector3_in(const YamlNode& node, const std::string& path, double bound, const std::string& unit);
+
+// A path written in a scene file, made absolute against the directory of the
+// file that wrote it (the node's mark knows which, across includes).
+std::string resolve_path(const YamlNode& node, const std::string& written);
+// A file a scene or sweep names (a mesh, a URDF, a scene): the path as
+// written, resolved against the writing file's directory, checked to be a
+// regular file within `max_bytes` (never opened here); `what` names it in
+// messages ("mesh file"). Returns the absolute path.
+std::string read_file_name(const YamlNode& node, const std::string& path, std::uintmax_t max_bytes,
+                           const std::string& what);
 
 // A bound as messages write it: 1e6, 0.04, 174.533.
 std::string format_bound(double value);

@@ -40,6 +40,8 @@ using detail::read_bool;
 using detail::read_integer;
 using detail::read_list;
 using detail::read_name;
+using detail::read_file_name;
+using detail::resolve_path;
 using detail::read_number;
 using detail::read_positive;
 using detail::read_string;
@@ -52,16 +54,6 @@ std::string format_number(double value) {
   os.precision(12);
   os << value;
   return os.str();
-}
-
-// A path written in a scene file, made absolute against the directory of the
-// file that wrote it (the node's mark knows which, across includes).
-std::string resolve_path(const YamlNode& node, const std::string& written) {
-  const fs::path path(written);
-  if (path.is_absolute()) return path.lexically_normal().string();
-  std::error_code ec;
-  const fs::path file = fs::absolute(node.mark.file, ec);
-  return (file.parent_path() / path).lexically_normal().string();
 }
 
 // Names in one namespace (bodies and cameras share the frame names).
@@ -139,26 +131,6 @@ Pose read_pose(const YamlNode& node, const std::string& path) {
 
 // ---- world ------------------------------------------------------------------
 
-// A file the scene names (a mesh, a URDF): the path as written, resolved
-// against the writing file's directory, checked to be a regular file within
-// `max_bytes` (never opened here). Returns the absolute path.
-std::string read_file_name(const YamlNode& node, const std::string& path, std::uintmax_t max_bytes,
-                           const std::string& what) {
-  const std::string written = read_string(node, path);
-  if (const auto problem = detail::path_problem(written))
-    fail(node.mark, path, "expected a file name, got " + echoed(written) + ": " + *problem);
-  const std::string resolved = resolve_path(node, written);
-  const detail::FileCheck check = detail::check_regular_file(resolved, max_bytes, "a " + what);
-  if (check.problem == "no such file")
-    fail(node.mark, path,
-         "no " + what + " " + echoed(written, kEchoPathChars) + " (looked for " + printable(resolved, kEchoPathChars) +
-             ")");
-  if (!check.problem.empty())
-    fail(node.mark, path,
-         "cannot read " + what + " " + echoed(written, kEchoPathChars) + " (looked for " +
-             printable(resolved, kEchoPathChars) + "): " + check.problem);
-  return resolved;
-}
 
 Shape read_shape(const YamlNode& node, const std::string& path) {
   if (node.kind != YamlNode::Kind::Map) fail_expected(node, path, "a map {type: ...}");

@@ -57,6 +57,19 @@ std::shared_ptr<const MeshData> read_mesh(const std::string& file, const Vector3
 
 }  // namespace
 
+WorldModel WorldModel::with_initial_poses(const scene::Scene& scene) const {
+  WorldModel out = *this;
+  for (FrameSpec& f : out.frames_) {
+    if (f.kind == FrameSpec::Kind::Camera && !f.own_desired) {  // not on a robot's link
+      for (const auto& c : scene.cameras)
+        if (c.name == f.name) f.wMf_initial = c.wMc_initial;
+    } else if (f.kind == FrameSpec::Kind::Frame) {  // carriers come first
+      f.wMf_initial = out.frames_[static_cast<std::size_t>(f.carrier)].wMf_initial * f.bMf;
+    }
+  }
+  return out;
+}
+
 WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.physics_step) {
   using Kind = FrameSpec::Kind;
   for (std::size_t i = 0; i < scene.bodies.size(); ++i) {

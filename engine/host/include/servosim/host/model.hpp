@@ -46,6 +46,11 @@ class Model {
   // (file:line:col, "sensors[0] (points)") and the reason. The registry may
   // be destroyed afterwards.
   Model(scene::Scene scene, const loader::PluginRegistry& registry);
+  // A model of a variant of base's scene (a sweep's sample): `varied` is
+  // base.scene() with other run-time values only — the cameras' initial
+  // poses, their model intrinsics, the gain, the seed, the stop rules — and
+  // shares base's meshes and plugins (nothing is read or opened again).
+  Model(const Model& base, scene::Scene varied);
 
   const scene::Scene& scene() const { return scene_; }
   // The world's fixed content, meshes read once (world/world_model.hpp).

@@ -77,6 +77,7 @@ class Simulation {
  private:
   // Works on the run's state (the plant, the sensor slots): jacobian_check.hpp.
   friend JacobianReport check_jacobians(Simulation& sim, const JacobianOptions& options);
+  friend struct AnalysisAccess;  // analysis.cpp: the task at chosen configurations (analysis.hpp)
 
   std::unique_ptr<Impl> impl_;
 };

@@ -29,6 +29,13 @@ class WorldModel {
   // mount or relative_to that names no earlier frame.
   explicit WorldModel(const scene::Scene& scene);
 
+  // This model with the free and mounted cameras' initial poses taken from
+  // `scene` (this model's scene with other initial poses: a sweep's
+  // sample), and the frames they carry moved with them; meshes and robots
+  // shared, nothing read again. Cameras on a robot keep theirs (their arm's
+  // q_initial places them).
+  WorldModel with_initial_poses(const scene::Scene& scene) const;
+
   struct FrameSpec {
     std::string name;
     enum class Kind { Body, Link, Camera, Frame, World } kind = Kind::Body;

@@ -1,0 +1,68 @@
+// A sweep file (docs/sweeps.md): the base scenes a sweep compares and what
+// varies between its samples, read and checked like a scene (SceneError with
+// file:line:column and the key). The samples themselves are drawn by
+// servosim/host/sweep.hpp.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "servosim/math/types.hpp"
+#include "servosim/scene/scene.hpp"
+
+namespace servosim::scene {
+
+// One varied number:
+//   0.5                 fixed
+//   {uniform: [a, b]}   drawn uniformly in [a, b] for each random draw
+//   {grid: [a, b, n]}   n values evenly from a to b (both included): a grid axis
+//   {values: [...]}     these values: a grid axis
+struct Varied {
+  enum class Kind { Fixed, Uniform, Grid };
+  Kind kind = Kind::Fixed;
+  double low = 0.0, high = 0.0;  // Fixed: low; Uniform: [low, high]
+  std::vector<double> values;    // Grid: the axis's values, in order
+  SourceMark mark;
+
+  bool random() const { return kind == Kind::Uniform; }
+  bool grid() const { return kind == Kind::Grid; }
+};
+
+struct Sweep {
+  std::string file;  // as given to load_sweep
+  std::string name;  // default: the file's stem
+  std::uint64_t seed = 1;
+  // The base scenes (absolute paths), e.g. one per control law: every
+  // sample is run on each of them, with the same varied values.
+  std::vector<std::string> scenes;
+  std::vector<SourceMark> scene_marks;
+  // Random draws per grid point: needed (>= 1) when something is random.
+  long samples = 1;
+  SourceMark samples_mark;
+
+  // The controlled camera's initial pose relative to its desired one,
+  // c*Mc = (R(axis, angle), t): wMc_initial = wMc_desired c*Mc.
+  struct InitialPose {
+    bool given = false;
+    bool random_axis = false;    // axis: random (uniform on the sphere)
+    Vector3 axis = Vector3::UnitZ();  // unit; the desired camera's frame (UnitZ: its optical axis)
+    Varied angle_deg;            // about the axis
+    Varied translation[3];       // c*tc, m
+    SourceMark mark;
+  } initial_pose;
+
+  std::optional<Varied> gain;                 // the constant gain lambda (replaces the scene's gain law)
+  std::optional<Varied> focal_scale;          // model_intrinsics fx, fy = the true ones times this
+  std::optional<Varied> principal_offset_px;  // model_intrinsics cx, cy = the true ones plus this
+  bool noise_seeds = false;                   // each draw its own scene seed (else the scene's)
+  std::optional<long> max_iterations;         // overrides each scene's stop.max_iterations
+};
+
+// Reads and checks a sweep file; each scene it names is checked to be a
+// readable file (loading them is the host's). Throws SceneError.
+Sweep load_sweep(const std::string& path);
+Sweep load_sweep_from_string(const std::string& yaml, const std::string& virtual_path);
+
+}  // namespace servosim::scene
