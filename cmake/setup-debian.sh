@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libcli11-dev nlohmann-json3-dev
   libplplot-dev plplot-driver-cairo
+  libopenmpi-dev openmpi-bin         # mpirun -n K servosim sweep (docs/sweeps.md)
   libvisp-vs-dev libvisp-robot-dev   # the reference the parity tests and benchmarks compare with
 )
 

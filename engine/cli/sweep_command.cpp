@@ -4,12 +4,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
+#include <thread>
 
 #include "output_dir.hpp"
+#include "sweep_mpi.hpp"
 #include "servosim/host/sweep.hpp"
 #include "servosim/output/file_io.hpp"
 #include "servosim/output/sweep_results.hpp"
@@ -20,6 +25,7 @@ namespace servosim::cli {
 namespace {
 
 constexpr int kDone = 0;
+constexpr int kBadInput = 2;
 constexpr int kOutputFailed = 4;
 constexpr int kInterruptedBase = 128;
 constexpr std::uintmax_t kMaxResultsBytes = 1u << 30;
@@ -69,6 +75,13 @@ class Progress {
   int last_tenth_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
+
+// An MPI rank other than 0 says nothing, to the end of the process (its
+// errors too, which rank 0 reports for every rank: they all read the same files).
+void silence_this_rank() {
+  std::cout.rdbuf(nullptr);
+  std::cerr.rdbuf(nullptr);
+}
 
 // Writes results.csv and summary.json into `dir`; the errors in our words.
 std::vector<std::string> write_outputs(const OutputDir& dir, const output::SweepTable& table,
@@ -129,39 +142,75 @@ bool parse_shard(const std::string& text, int& index, int& count) {
 }
 
 int sweep_command(const SweepOptions& opt, const std::atomic<int>* interrupt) {
+  // Under mpirun: rank r of K runs every K-th sample and rank 0 writes them
+  // all; only rank 0 speaks (the others' text would repeat its own).
+  const MpiSession mpi;
+  if (mpi.rank() != 0) silence_this_rank();
   const host::SweepRunner runner(scene::load_sweep(opt.file), opt.plugin_path);
   const scene::Sweep& sw = runner.sweep();
   int shard = 0, shards = 1;
   if (!opt.shard.empty() && !parse_shard(opt.shard, shard, shards))
     throw OutputError("--shard: expected i/N with 0 <= i < N (e.g. 0/4), got '" + opt.shard + "'");
-  std::vector<std::size_t> indices;
+  std::vector<std::size_t> indices, mine;  // this shard's, this rank's
   for (std::size_t i = static_cast<std::size_t>(shard); i < runner.size(); i += static_cast<std::size_t>(shards))
     indices.push_back(i);
-  const OutputDir out(opt.out.empty() ? "out/sweeps/" + sw.name : opt.out);
-  if (!opt.quiet)
+  for (std::size_t j = static_cast<std::size_t>(mpi.rank()); j < indices.size(); j += static_cast<std::size_t>(mpi.size()))
+    mine.push_back(indices[j]);
+  // The directory is checked, locked and cleared (by rank 0) before any sample runs.
+  std::optional<OutputDir> out;
+  std::string out_problem;
+  if (mpi.rank() == 0) {
+    try {
+      out.emplace(opt.out.empty() ? "out/sweeps/" + sw.name : opt.out);
+    } catch (const OutputError& e) {
+      out_problem = e.what();
+    }
+  }
+  if (mpi.broadcast(out_problem.empty() ? 1 : 0) == 0) {
+    if (mpi.rank() == 0) throw OutputError(out_problem);
+    return kBadInput;
+  }
+  int workers = opt.workers;
+  if (workers == 0 && mpi.active())  // the node's cores shared among its ranks
+    if (const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE"); local != nullptr && std::atoi(local) > 0)
+      workers = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / std::atoi(local));
+  if (!opt.quiet) {
     std::cout << "servosim: sweep " << sw.name << " (" << opt.file << "): " << runner.size() << " samples ("
               << sw.scenes.size() << " scene(s) x " << runner.draws_per_scene() << ")"
-              << (shards > 1 ? ", shard " + opt.shard + ": " + std::to_string(indices.size()) + " of them" : "") << "\n";
-  Progress progress(opt.quiet, indices.size());
+              << (shards > 1 ? ", shard " + opt.shard + ": " + std::to_string(indices.size()) + " of them" : "")
+              << (mpi.active() ? ", on " + std::to_string(mpi.size()) + " MPI ranks" : "") << "\n";
+    std::cout.flush();
+  }
+  Progress progress(opt.quiet || mpi.rank() != 0, mine.size());
   output::SweepTable table;
   table.varied_columns = runner.varied_columns();
   table.rows = host::run_samples(
-      runner, indices, opt.workers, [&](std::size_t done, std::size_t total) { progress(done, total); }, interrupt);
+      runner, mine, workers, [&](std::size_t done, std::size_t total) { progress(done, total); }, interrupt);
   progress.finish();
+  // Rank 0 gathers every rank's rows (as results.csv text: numbers round-trip exactly).
+  const std::vector<std::string> parts = mpi.gather(output::format_results_csv(table));
+  if (mpi.rank() != 0) return kDone;
+  if (mpi.active()) {
+    table.rows.clear();
+    for (std::size_t r = 0; r < parts.size(); ++r)
+      for (auto& row : output::parse_results_csv(parts[r], "rank " + std::to_string(r) + "'s rows").rows)
+        table.rows.push_back(std::move(row));
+    std::sort(table.rows.begin(), table.rows.end(),
+              [](const output::SweepRow& a, const output::SweepRow& b) { return a.sample < b.sample; });
+  }
   output::SweepInfo info{sw.name, sw.seed, runner.size(), shards > 1 ? opt.shard : std::string()};
   std::vector<std::string> written;
-  const std::vector<std::string> errors = write_outputs(out, table, info, written);
-  const bool interrupted = interrupt != nullptr && interrupt->load() != 0;
+  const std::vector<std::string> errors = write_outputs(*out, table, info, written);
+  const bool interrupted = table.rows.size() < indices.size();
   if (!opt.quiet) {
-    if (interrupted)
-      std::cout << "interrupted: " << table.rows.size() << " of " << indices.size() << " samples ran\n";
+    if (interrupted) std::cout << "interrupted: " << table.rows.size() << " of " << indices.size() << " samples ran\n";
     print_rates(table);
     std::cout << "wrote:\n";
     for (const auto& w : written) std::cout << "  " << w << "\n";
   }
   for (const auto& e : errors) std::cerr << "error: " << e << "\n";
   if (!errors.empty()) return kOutputFailed;
-  if (interrupted) return kInterruptedBase + interrupt->load();
+  if (interrupted) return kInterruptedBase + (interrupt != nullptr && interrupt->load() != 0 ? interrupt->load() : SIGINT);
   return kDone;
 }
 

@@ -67,3 +67,7 @@ servosim_host_test(rendered_scenes_test camera_points pose3d regulator)
 
 # Sweeps: samples, workers, shards and merge, the sweep file's errors.
 servosim_host_test(sweep_test servosim camera_points pose3d regulator)
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(host_sweep_test PRIVATE SERVOSIM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

@@ -182,6 +182,28 @@ TEST(Sweep, ShardsMergeIntoTheWhole) {
   fs::remove_all(dir);
 }
 
+// mpirun -n 2: the ranks share the samples, rank 0 writes the bytes of the
+// single-process run.
+TEST(Sweep, MpirunWritesTheSameBytes) {
+#ifndef SERVOSIM_MPIEXEC
+  GTEST_SKIP() << "MPI was not found when this was built (cmake/setup-debian.sh installs libopenmpi-dev)";
+#else
+  const fs::path dir = fresh_dir("mpi");
+  const std::string sweep = write_sweep(dir, twenty_samples());
+  const auto whole = test::servosim("sweep " + sweep + " -q -j 1 -o " + (dir / "whole").string());
+  ASSERT_EQ(whole.code, 0) << whole.output;
+  const auto mpi = test::run_command(std::string(SERVOSIM_MPIEXEC) + " -n 2 --oversubscribe --allow-run-as-root " +
+                                     SERVOSIM_CLI + " sweep " + sweep + " -o " + (dir / "mpi").string());
+  ASSERT_EQ(mpi.code, 0) << mpi.output;
+  EXPECT_NE(mpi.output.find("on 2 MPI ranks"), std::string::npos) << mpi.output;
+  EXPECT_EQ(mpi.output.find("servosim: sweep"), mpi.output.rfind("servosim: sweep")) << "rank 1 says nothing: "
+                                                                                      << mpi.output;
+  for (const char* f : {"results.csv", "summary.json"})
+    EXPECT_EQ(test::read_file(dir / "mpi" / f), test::read_file(dir / "whole" / f)) << f;
+  fs::remove_all(dir);
+#endif
+}
+
 // A bad key, a bad value: refused with file:line:column like a scene.
 TEST(Sweep, ABadSweepFileIsRefusedWithFileAndLine) {
   const fs::path dir = fresh_dir("bad");
