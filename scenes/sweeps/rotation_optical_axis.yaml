@@ -15,5 +15,5 @@ scenes:
   - ../square_pbvs_cstartc_thetau.yaml
 initial_pose:
   axis: [0, 0, 1]          # the desired camera's optical axis
-  angle_deg: {grid: [0, 180, 19]}
+  angle_deg: {grid: [0, 180, 37]}
 max_iterations: 1500

@@ -101,6 +101,25 @@ TEST(Sweep, SamplesFollowTheGridAndTheDraws) {
   fs::remove_all(dir);
 }
 
+// about: target: the camera orbits the target's body origin, which stays
+// where the desired camera saw it.
+TEST(Sweep, AboutTheTargetTheCameraOrbitsIt) {
+  const fs::path dir = fresh_dir("orbit");
+  const SweepRunner runner(scene::load_sweep(write_sweep(
+      dir, "scenes: [" + kScenes + "square_ibvs_mean.yaml]\ninitial_pose: {about: target, axis: [1, 0, 0], angle_deg: 60}\n")));
+  const scene::Scene scene = runner.scene_of(runner.sample(0));
+  const scene::Camera& c = scene.cameras.front();
+  const Pose& wMo = scene.find_body(scene.targets.front().body)->wMb;
+  const Vector3 seen_initial = (c.wMc_initial.inverse() * wMo).translation();
+  const Vector3 seen_desired = (c.wMc_desired.inverse() * wMo).translation();
+  EXPECT_TRUE(seen_initial.isApprox(seen_desired, 1e-12)) << seen_initial.transpose();
+  EXPECT_NEAR(seen_desired.z(), 0.75, 1e-12);
+  // The camera itself moved on a circle of radius 0.75 about the target, by 60 degrees.
+  const double moved = (c.wMc_initial.translation() - c.wMc_desired.translation()).norm();
+  EXPECT_NEAR(moved, 2.0 * 0.75 * std::sin(M_PI / 6.0), 1e-12);
+  fs::remove_all(dir);
+}
+
 // One model per base scene: a sample's model shares its meshes.
 TEST(Sweep, ASamplesModelSharesTheMeshes) {
   // The 4-point task with a mesh body in the world, behind the target.

@@ -71,6 +71,17 @@ SweepRunner::SweepRunner(scene::Sweep sweep, const std::vector<std::string>& plu
                                   "' is not free-flying (" +
                                   (!c.robot.empty() ? "it rides robot '" + c.robot + "'" : std::string("it is fixed")) +
                                   "); a sweep varies the initial pose of a free camera only");
+    // about: target: the first target's body origin in the desired camera frame.
+    Vector3 centre = Vector3::Zero();
+    if (sweep_.initial_pose.about_target) {
+      const scene::Body* body = scene.targets.empty() ? nullptr : scene.find_body(scene.targets.front().body);
+      if (body == nullptr)
+        throw scene::SceneError(sweep_.initial_pose.mark, "initial_pose.about",
+                                "scene '" + scene.name + "' (" + sweep_.scenes[i] +
+                                    ") has no target on a body to turn about (about: target)");
+      centre = (c.wMc_desired.inverse() * body->wMb).translation();
+    }
+    rotation_centre_.push_back(centre);
     models_.push_back(make_model(std::move(scene), plugin_dirs));
   }
   const auto& ip = sweep_.initial_pose;
@@ -135,11 +146,13 @@ SweepSample SweepRunner::sample(std::size_t index) const {
 scene::Scene SweepRunner::scene_of(const SweepSample& s) const {
   scene::Scene scene = models_[s.scene]->scene();
   if (sweep_.initial_pose.given) {
-    // c*Mc = (R(axis, angle), t): the initial pose relative to the desired one.
+    // c*Mc: R(axis, angle) about the centre (the camera's, or the target's
+    // body origin P: x -> R (x - P) + P), then t: the initial pose relative to the desired one.
     scene::Camera& c = scene.cameras.front();
     Pose cdMc = Pose::Identity();
     cdMc.linear() = Eigen::AngleAxisd(s.angle_deg * kPi / 180.0, s.axis).toRotationMatrix();
-    cdMc.translation() = s.translation;
+    const Vector3 P = sweep_.initial_pose.about_target ? rotation_centre_[s.scene] : Vector3::Zero();
+    cdMc.translation() = P - cdMc.linear() * P + s.translation;
     c.wMc_initial = c.wMc_desired * cdMc;
     for (auto& other : scene.cameras)  // cameras carried by a camera move with it (carriers come first)
       if (!other.mount.empty())
@@ -194,6 +207,7 @@ output::SweepRow SweepRunner::run(std::size_t index, const std::atomic<int>* int
   } catch (const SetupError& e) {  // this sample's variant refused by a plugin (e.g. s* not measurable)
     row.outcome = "setup_error";
     row.final_error_norm = row.final_translation_error_m = row.final_rotation_error_deg = kNaN;
+    row.stability_min_eig_initial = row.stability_min_eig_least = kNaN;
     return row;
   }
   const output::Summary& sum = result->summary;
@@ -213,6 +227,11 @@ output::SweepRow SweepRunner::run(std::size_t index, const std::atomic<int>* int
     w.push_back(log.column(col::twist[3 + k]));
   }
   const std::size_t n = log.num_rows();
+  const std::vector<double> stability = log.column(col::stability_min_eig);
+  row.stability_min_eig_initial = n > 0 ? stability[0] : kNaN;
+  row.stability_min_eig_least = kNaN;  // the least finite value: NaN when none is
+  for (const double e : stability)
+    if (std::isfinite(e) && !(row.stability_min_eig_least <= e)) row.stability_min_eig_least = e;
   Matrix3 previous = Matrix3::Identity();
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3 pos(p[0][i], p[1][i], p[2][i]);

@@ -16,7 +16,7 @@ namespace {
 // The fixed columns after the varied ones.
 const char* const kTail[] = {"seed", "outcome", "iterations", "final_error_norm", "final_translation_error_m",
                              "final_rotation_error_deg", "path_length_m", "rotation_path_deg", "peak_linear_speed",
-                             "peak_angular_speed"};
+                             "peak_angular_speed", "stability_min_eig_initial", "stability_min_eig_least"};
 constexpr std::size_t kTailCount = sizeof kTail / sizeof kTail[0];
 
 // The shortest text that reads back as the same double; nan, inf, -inf.
@@ -53,7 +53,8 @@ std::string format_results_csv(const SweepTable& table) {
     for (double v : r.varied) out += "," + number(v);
     out += "," + std::to_string(r.seed) + "," + r.outcome + "," + std::to_string(r.iterations);
     for (double v : {r.final_error_norm, r.final_translation_error_m, r.final_rotation_error_deg, r.path_length_m,
-                     r.rotation_path_deg, r.peak_linear_speed, r.peak_angular_speed})
+                     r.rotation_path_deg, r.peak_linear_speed, r.peak_angular_speed, r.stability_min_eig_initial,
+                     r.stability_min_eig_least})
       out += "," + number(v);
     out += "\n";
   }
@@ -104,7 +105,8 @@ SweepTable parse_results_csv(const std::string& text, const std::string& file) {
     r.outcome = f[k++];
     r.iterations = static_cast<std::int64_t>(whole(f[k++], "iterations"));
     for (double* v : {&r.final_error_norm, &r.final_translation_error_m, &r.final_rotation_error_deg, &r.path_length_m,
-                      &r.rotation_path_deg, &r.peak_linear_speed, &r.peak_angular_speed}) {
+                      &r.rotation_path_deg, &r.peak_linear_speed, &r.peak_angular_speed, &r.stability_min_eig_initial,
+                      &r.stability_min_eig_least}) {
       *v = real(f[k], header[k]);
       ++k;
     }

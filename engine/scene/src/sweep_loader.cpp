@@ -2,6 +2,8 @@
 // scene loader's YAML tree and typed reads: every error names the file, the
 // line, the key and what was expected.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -62,7 +64,12 @@ Varied read_varied(const YamlNode& node, const std::string& path, double low, do
     const long n = detail::read_integer(items[2], detail::index_path(key, 2), 1, kMaxGridValues);
     if (n == 1 && first != last)
       fail(items[2].mark, detail::index_path(key, 2), "a grid of 1 value needs first = last (or use a number)");
-    for (long i = 0; i < n; ++i) v.values.push_back(n == 1 ? first : first + (last - first) * double(i) / double(n - 1));
+    for (long i = 0; i < n; ++i) {
+      const double x = n == 1 ? first : first + (last - first) * double(i) / double(n - 1);
+      char text[32];  // 12 significant digits: 0.9, not 0.8999999999999999
+      std::snprintf(text, sizeof text, "%.12g", x);
+      v.values.push_back(std::strtod(text, nullptr));
+    }
     v.values.back() = last;  // exactly the written end
   } else {
     if (items.empty()) fail(e.value.mark, key, "expected at least one value");
@@ -107,7 +114,12 @@ Sweep build_sweep(const YamlNode& root, const std::string& file) {
     auto& ip = sw.initial_pose;
     ip.given = true;
     ip.mark = n->mark;
-    const MapView pose(*n, "initial_pose", {"axis", "angle_deg", "translation"});
+    const MapView pose(*n, "initial_pose", {"about", "axis", "angle_deg", "translation"});
+    if (const YamlNode* about = pose.find("about")) {
+      const std::string a = detail::read_string(*about, "initial_pose.about");
+      if (a != "camera" && a != "target") fail_expected(*about, "initial_pose.about", "camera or target");
+      ip.about_target = a == "target";
+    }
     if (const YamlNode* axis = pose.find("axis")) {
       if (axis->kind == YamlNode::Kind::Scalar && axis->scalar == "random") {
         ip.random_axis = true;

@@ -59,6 +59,7 @@ class SweepRunner {
 
   scene::Sweep sweep_;
   std::vector<std::shared_ptr<const Model>> models_;  // per base scene
+  std::vector<Vector3> rotation_centre_;               // per base scene: about's point, desired camera frame
   std::vector<std::string> columns_;
 };
 

@@ -31,6 +31,10 @@ struct SweepRow {
   double rotation_path_deg = 0;  // its rotation, summed likewise
   double peak_linear_speed = 0;  // max |v| commanded, m/s
   double peak_angular_speed = 0; // max |omega| commanded, rad/s
+  // The log's stability_min_eig (the smallest eigenvalue of the symmetric
+  // part of D L_s, [6.81]): at the first iteration, and its least over the run
+  // (NaN when the controller gives no D or a sensor no exact L_s).
+  double stability_min_eig_initial = 0, stability_min_eig_least = 0;
 };
 
 struct SweepTable {
@@ -39,7 +43,8 @@ struct SweepTable {
 };
 
 // results.csv: sample, scene, the varied columns, seed, outcome, iterations,
-// final errors, path lengths, peak speeds; one row per sample.
+// final errors, path lengths, peak speeds, the stability product's least
+// eigenvalue at the start and over the run; one row per sample.
 std::string format_results_csv(const SweepTable& table);
 // Reads what format_results_csv wrote (for `servosim merge`); `file` names
 // it in errors (std::runtime_error "results.csv:3: expected 17 fields, got 4").

@@ -42,10 +42,14 @@ struct Sweep {
   long samples = 1;
   SourceMark samples_mark;
 
-  // The controlled camera's initial pose relative to its desired one,
-  // c*Mc = (R(axis, angle), t): wMc_initial = wMc_desired c*Mc.
+  // The controlled camera's initial pose relative to its desired one:
+  // wMc_initial = wMc_desired c*Mc, c*Mc the rotation R(axis, angle) about
+  // the desired camera's centre (about: camera) or about the origin of the
+  // first target's body (about: target: the camera orbits the target, which
+  // stays in view), then the translation t (in the desired camera's frame).
   struct InitialPose {
     bool given = false;
+    bool about_target = false;
     bool random_axis = false;    // axis: random (uniform on the sphere)
     Vector3 axis = Vector3::UnitZ();  // unit; the desired camera's frame (UnitZ: its optical axis)
     Varied angle_deg;            // about the axis
