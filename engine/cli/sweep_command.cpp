@@ -182,6 +182,7 @@ int sweep_command(const SweepOptions& opt, const std::atomic<int>* interrupt) {
     std::cout.flush();
   }
   Progress progress(opt.quiet || mpi.rank() != 0, mine.size());
+  const auto started = std::chrono::steady_clock::now();
   output::SweepTable table;
   table.varied_columns = runner.varied_columns();
   table.rows = host::run_samples(
@@ -198,12 +199,17 @@ int sweep_command(const SweepOptions& opt, const std::atomic<int>* interrupt) {
     std::sort(table.rows.begin(), table.rows.end(),
               [](const output::SweepRow& a, const output::SweepRow& b) { return a.sample < b.sample; });
   }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   output::SweepInfo info{sw.name, sw.seed, runner.size(), shards > 1 ? opt.shard : std::string()};
   std::vector<std::string> written;
   const std::vector<std::string> errors = write_outputs(*out, table, info, written);
   const bool interrupted = table.rows.size() < indices.size();
   if (!opt.quiet) {
     if (interrupted) std::cout << "interrupted: " << table.rows.size() << " of " << indices.size() << " samples ran\n";
+    char rate[128];
+    std::snprintf(rate, sizeof rate, "ran %zu samples in %.3f s: %.1f samples/s\n", table.rows.size(), seconds,
+                  seconds > 0 ? static_cast<double>(table.rows.size()) / seconds : 0.0);
+    std::cout << rate;
     print_rates(table);
     std::cout << "wrote:\n";
     for (const auto& w : written) std::cout << "  " << w << "\n";

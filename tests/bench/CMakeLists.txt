@@ -53,3 +53,14 @@ target_compile_definitions(render_bench PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_S
 target_include_directories(render_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 servosim_defaults(render_bench)
 add_dependencies(render_bench camera_points regulator)
+
+# Sweeps (tests/bench/sweep_bench.cpp): `servosim sweep` with 1 and 2 workers
+# and under mpirun -n 2, in samples per second.
+add_executable(sweep_bench sweep_bench.cpp)
+target_compile_definitions(sweep_bench PRIVATE SERVOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERVOSIM_CLI="$<TARGET_FILE:servosim>")
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(sweep_bench PRIVATE SERVOSIM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+servosim_defaults(sweep_bench)
+add_dependencies(sweep_bench servosim camera_points regulator)
