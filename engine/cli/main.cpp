@@ -309,7 +309,7 @@ int main(int argc, char** argv) {
 
   cli::SweepOptions sweep_opt;
   CLI::App* sweep_cmd =
-      app.add_subcommand("sweep", "Run a sweep's samples (docs/sweeps.md) on every core; write results.csv, summary.json");
+      app.add_subcommand("sweep", "Run a sweep's samples (docs/sweeps.md) on every core; write results.csv, summary.json and plots");
   sweep_cmd->add_option("sweep", sweep_opt.file, "Sweep file (YAML)")->required()->check(CLI::ExistingFile);
   sweep_cmd->add_option("-o,--out", sweep_opt.out, "Output directory (default: out/sweeps/<sweep name>)");
   sweep_cmd->add_option("-j,--workers", sweep_opt.workers, "Samples run at once (default: every core)")
@@ -318,6 +318,7 @@ int main(int argc, char** argv) {
                         "i/N: only the samples whose index modulo N is i (0 <= i < N), for a batch job array; "
                         "join the shards with servosim merge");
   sweep_cmd->add_flag("-q,--quiet", sweep_opt.quiet, "Print nothing but errors");
+  sweep_cmd->add_flag("--no-plots", sweep_opt.no_plots, "Do not write the PNG plots");
   sweep_cmd->add_option("-P,--plugin-path", sweep_opt.plugin_path, "Extra plugin directory (searched first)");
   sweep_cmd->footer("Exit codes: 0 every sample ran (whatever its outcome), 2 bad input, 4 an output could not be\n"
                     "written, 130 / 143 interrupted (the samples that ran are written).");
@@ -328,6 +329,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   merge_cmd->add_option("-o,--out", merge_opt.out, "Output directory of the merged sweep")->required();
   merge_cmd->add_flag("-q,--quiet", merge_opt.quiet, "Print nothing but errors");
+  merge_cmd->add_flag("--no-plots", merge_opt.no_plots, "Do not write the PNG plots");
 
   try {
     app.parse(argc, argv);

@@ -11,6 +11,7 @@
 
 #include "servosim/output/file_io.hpp"
 #include "servosim/output/plots.hpp"
+#include "servosim/output/sweep_plots.hpp"
 #include "servosim/output/sweep_results.hpp"
 
 namespace fs = std::filesystem;
@@ -22,7 +23,8 @@ namespace {
 bool is_run_output(const std::string& name) {
   using namespace output::plot_files;
   for (const char* f : {"log.csv", "summary.json", image_trajectories, velocity, error, camera_trajectory, features,
-                        output::sweep_files::results})
+                        output::sweep_files::results, output::sweep_plot_files::convergence_domain,
+                        output::sweep_plot_files::iterations, output::sweep_plot_files::outcomes})
     if (name == f) return true;
   const auto ends_with = [&](const std::string& suffix) {
     return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;

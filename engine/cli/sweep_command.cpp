@@ -17,6 +17,7 @@
 #include "sweep_mpi.hpp"
 #include "servosim/host/sweep.hpp"
 #include "servosim/output/file_io.hpp"
+#include "servosim/output/sweep_plots.hpp"
 #include "servosim/output/sweep_results.hpp"
 #include "servosim/scene/files.hpp"
 #include "servosim/scene/sweep.hpp"
@@ -83,9 +84,10 @@ void silence_this_rank() {
   std::cerr.rdbuf(nullptr);
 }
 
-// Writes results.csv and summary.json into `dir`; the errors in our words.
+// Writes results.csv, summary.json and (unless no_plots) the plots into
+// `dir`; the errors in our words (a plot that cannot be drawn is a warning).
 std::vector<std::string> write_outputs(const OutputDir& dir, const output::SweepTable& table,
-                                       const output::SweepInfo& info, std::vector<std::string>& written) {
+                                       const output::SweepInfo& info, bool no_plots, std::vector<std::string>& written) {
   std::vector<std::string> errors;
   const auto write = [&](const char* name, const std::string& text) {
     try {
@@ -97,6 +99,18 @@ std::vector<std::string> write_outputs(const OutputDir& dir, const output::Sweep
   };
   write(output::sweep_files::results, output::format_results_csv(table));
   write(output::sweep_files::summary, output::format_sweep_summary_json(table, info));
+  if (!no_plots && !table.rows.empty()) {
+    output::SweepPlotSpec spec;
+    spec.title = info.name + (info.shard.empty() ? "" : " (shard " + info.shard + ")");
+    try {
+      const output::PlotResult plots = output::write_sweep_plots(table, spec, dir.path());
+      for (const auto& f : plots.written) written.push_back(f);
+      for (const auto& f : plots.failures) std::cerr << "servosim: warning: " << f.message << "\n";
+      for (const auto& w : plots.warnings) std::cerr << "servosim: warning: " << w.message << "\n";
+    } catch (const std::exception& e) {  // our words: what the table cannot be drawn with
+      std::cerr << "servosim: warning: no plots: " << e.what() << "\n";
+    }
+  }
   return errors;
 }
 
@@ -202,7 +216,7 @@ int sweep_command(const SweepOptions& opt, const std::atomic<int>* interrupt) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   output::SweepInfo info{sw.name, sw.seed, runner.size(), shards > 1 ? opt.shard : std::string()};
   std::vector<std::string> written;
-  const std::vector<std::string> errors = write_outputs(*out, table, info, written);
+  const std::vector<std::string> errors = write_outputs(*out, table, info, opt.no_plots, written);
   const bool interrupted = table.rows.size() < indices.size();
   if (!opt.quiet) {
     if (interrupted) std::cout << "interrupted: " << table.rows.size() << " of " << indices.size() << " samples ran\n";
@@ -272,7 +286,7 @@ int merge_command(const MergeOptions& opt) {
   info.shard.clear();
   const OutputDir out(opt.out);
   std::vector<std::string> written;
-  const std::vector<std::string> errors = write_outputs(out, table, info, written);
+  const std::vector<std::string> errors = write_outputs(out, table, info, opt.no_plots, written);
   if (!opt.quiet) {
     std::cout << "servosim: merged " << opt.shard_dirs.size() << " shard(s) of sweep " << info.name << ": "
               << table.rows.size() << " samples\n";

@@ -1,6 +1,6 @@
 // `servosim sweep SWEEP.yaml` and `servosim merge` (docs/sweeps.md): a
-// sweep's samples on every core (or one shard of them), results.csv and
-// summary.json in the output directory; merge joins the shards' outputs into
+// sweep's samples on every core (or one shard of them), results.csv,
+// summary.json and the plots in the output directory; merge joins the shards' outputs into
 // the whole sweep's, byte for byte what one process would have written.
 #pragma once
 
@@ -16,6 +16,7 @@ struct SweepOptions {
   int workers = 0;  // 0: every core
   std::string shard;  // "i/N" (0 <= i < N): the samples with index % N == i
   bool quiet = false;
+  bool no_plots = false;
   std::vector<std::string> plugin_path;
 };
 
@@ -29,6 +30,7 @@ struct MergeOptions {
   std::vector<std::string> shard_dirs;
   std::string out;
   bool quiet = false;
+  bool no_plots = false;
 };
 int merge_command(const MergeOptions& options);
 

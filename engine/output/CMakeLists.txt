@@ -15,6 +15,7 @@ add_library(servosim_output
   src/plplot_stream.cpp
   src/frames.cpp
   src/sweep_results.cpp
+  src/sweep_plots.cpp
 )
 add_library(servosim::output ALIAS servosim_output)
 target_include_directories(servosim_output PUBLIC

@@ -185,6 +185,10 @@ TEST(Sweep, ShardsMergeIntoTheWhole) {
   ASSERT_EQ(merged.code, 0) << merged.output;
   for (const char* f : {"results.csv", "summary.json"})
     EXPECT_EQ(test::read_file(dir / "merged" / f), test::read_file(dir / "whole" / f)) << f;
+  for (const char* plot : {"convergence_domain.png", "iterations.png", "outcomes.png"}) {
+    EXPECT_TRUE(fs::exists(dir / "whole" / plot)) << plot;
+    EXPECT_EQ(test::read_file(dir / "merged" / plot), test::read_file(dir / "whole" / plot)) << plot;
+  }
   EXPECT_NE(test::read_file(dir / "shard0/summary.json").find("\"shard\": \"0/3\""), std::string::npos);
 
   const auto missing =

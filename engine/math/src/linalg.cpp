@@ -60,6 +60,24 @@ MatrixX kernel_basis(const MatrixX& A, double rel_tol) {
   return svd.matrixV().rightCols(n - r);
 }
 
+SvdFactors svd_factors(const MatrixX& A) {
+  SvdFactors f;
+  if (A.size() == 0) {
+    f.U = MatrixX::Zero(A.rows(), 0);
+    f.V = MatrixX::Identity(A.cols(), A.cols());
+    return f;
+  }
+  const Eigen::JacobiSVD<MatrixX> svd(A, Eigen::ComputeThinU | Eigen::ComputeFullV);
+  f.sigma = svd.singularValues();
+  f.U = svd.matrixU();
+  f.V = svd.matrixV();
+  return f;
+}
+
+Eigen::VectorXd symmetric_eigenvalues(const MatrixX& S) {
+  return Eigen::SelfAdjointEigenSolver<MatrixX>(S, Eigen::EigenvaluesOnly).eigenvalues();
+}
+
 bool same_subspace(const MatrixX& B1, const MatrixX& B2, double tol) {
   if (B1.rows() != B2.rows()) return false;
   auto projector = [](const MatrixX& B) -> MatrixX {

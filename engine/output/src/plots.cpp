@@ -11,12 +11,32 @@
 
 #include <plplot.h>
 
+#include "plot_helpers.hpp"
 #include "plot_process.hpp"
 #include "plplot_stream.hpp"
 
 namespace servosim::output {
 
+using detail::axes;
+using detail::color;
+using detail::draw_series;
+using detail::kMaxPlotted;
+using detail::kNaN;
+using detail::kOutsideRight;
+using detail::kVpBottom;
+using detail::kVpLeft;
+using detail::kVpRight;
+using detail::kVpTop;
+using detail::legend;
+using detail::LegendEntry;
+using detail::listed;
+using detail::mark;
+using detail::padded;
+using detail::plain;
 using detail::PlotStream;
+using detail::Range;
+using detail::start_page;
+using detail::title;
 using Warnings = std::vector<std::string>;
 
 ImagePoint image_point_from_features(std::string label, const std::string& x_name, const std::string& y_name) {
@@ -67,12 +87,6 @@ std::vector<std::string> image_trajectory_files(const std::vector<ImageView>& vi
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// Larger magnitudes are left out of the plots (with a warning): PLplot's axes
-// and ticks overflow near the end of the double range, and no run's value
-// that large means anything on a plot.
-constexpr double kMaxPlotted = 1e150;
 
 // Markers (UTF-8, drawn by pango through the cairo driver).
 constexpr const char* kInitialMark = "●";
@@ -80,36 +94,6 @@ constexpr const char* kDesiredMark = "✚";
 constexpr const char* kEndMark = "■";
 
 // --------------------------------------------------------------- data --
-
-struct Range {
-  double lo = std::numeric_limits<double>::infinity();
-  double hi = -std::numeric_limits<double>::infinity();
-  void add(double v) {
-    if (!std::isfinite(v)) return;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  void add(const std::vector<double>& vs) {
-    for (double v : vs) add(v);
-  }
-  void add(const Range& r) {
-    add(r.lo);
-    add(r.hi);
-  }
-  bool valid() const { return lo <= hi; }
-  double span() const { return hi - lo; }
-};
-
-// A range with margins, never empty or of zero width.
-Range padded(Range r, double fraction = 0.05) {
-  if (!r.valid()) return Range{-1.0, 1.0};
-  double span = r.span();
-  if (span <= 1e-12 * std::max(1.0, std::abs(r.lo))) {
-    const double half = std::max(std::abs(r.lo) * 0.1, 1e-3);
-    return Range{r.lo - half, r.hi + half};
-  }
-  return Range{r.lo - fraction * span, r.hi + fraction * span};
-}
 
 // A column to plot: values beyond kMaxPlotted become NaN, counted in `huge`.
 std::vector<double> plotted(const RunLog& log, const std::string& column, std::size_t& huge) {
@@ -128,24 +112,6 @@ void warn_huge(Warnings& warnings, std::size_t huge) {
                        " beyond +-1e150 left out (drawn as gaps)");
 }
 
-// "'a', 'b', 'c' and 2 more"
-std::string listed(const std::vector<std::string>& names) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size() && i < 4; ++i) out += (i ? ", '" : "'") + names[i] + "'";
-  if (names.size() > 4) out += " and " + std::to_string(names.size() - 4) + " more";
-  return out;
-}
-
-// Text for PLplot: '#' starts an escape there.
-std::string plain(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    out += c;
-    if (c == '#') out += '#';
-  }
-  return out;
-}
-
 std::string titled(const PlotSpec& spec, const std::string& what) {
   return spec.title.empty() ? what : plain(spec.title) + ": " + what;
 }
@@ -157,24 +123,6 @@ void require_column(const RunLog& log, const std::string& name, const char* plot
 }
 
 // ------------------------------------------------------------- drawing --
-
-void color(int index) { plcol0(index); }
-
-// Draws y(x) as lines, broken where a value is not finite.
-void draw_series(const std::vector<double>& x, const std::vector<double>& y) {
-  const std::size_t n = std::min(x.size(), y.size());
-  std::size_t i = 0;
-  while (i < n) {
-    while (i < n && !(std::isfinite(x[i]) && std::isfinite(y[i]))) ++i;
-    const std::size_t start = i;
-    while (i < n && std::isfinite(x[i]) && std::isfinite(y[i])) ++i;
-    const auto count = static_cast<PLINT>(i - start);
-    if (count >= 2)
-      plline(count, x.data() + start, y.data() + start);
-    else if (count == 1)
-      plstring(1, x.data() + start, y.data() + start, "·");
-  }
-}
 
 // Long runs: thinning keeps what a pixel can show and costs PLplot and cairo
 // far less than drawing every sample.
@@ -248,13 +196,6 @@ int plot_columns(const PlotSpec& spec, double viewport_fraction) {
   return std::max(50, static_cast<int>(spec.width_px * viewport_fraction));
 }
 
-void mark(double x, double y, const char* symbol, double scale = 1.0) {
-  if (!std::isfinite(x) || !std::isfinite(y)) return;
-  plschr(0.0, scale);
-  plstring(1, &x, &y, symbol);
-  plschr(0.0, 1.0);
-}
-
 // The image line x cos(theta) + y sin(theta) = rho [6.27] clipped to the
 // window (Liang-Barsky) and drawn with the current pen; returns a point for
 // its label (a tenth of the way in from one end), none when the line misses
@@ -277,76 +218,6 @@ std::optional<std::pair<double, double>> draw_image_line(double rho, double thet
   const double t = t0 + 0.1 * (t1 - t0);
   return std::make_pair(ox + t * dx, oy + t * dy);
 }
-
-// Page layout shared by the 2-D plots: a viewport leaving room on the right
-// for the legend.
-constexpr double kVpLeft = 0.10, kVpRight = 0.80, kVpBottom = 0.11, kVpTop = 0.90;
-
-void start_page() {
-  pladv(0);
-  plschr(0.0, 1.0);
-}
-
-void title(const std::string& text) {
-  color(detail::kForeground);
-  plschr(0.0, 1.25);
-  plmtex("t", 2.0, 0.5, 0.5, text.c_str());
-  plschr(0.0, 1.0);
-}
-
-// Grid in light gray, then the frame, ticks and labels in black.
-void axes(const char* xopt, const char* yopt, const std::string& xlabel, const std::string& ylabel) {
-  color(detail::kGrid);
-  pllsty(1);
-  plwidth(1.0);
-  plbox("g", 0.0, 0, "g", 0.0, 0);
-  color(detail::kForeground);
-  plbox(xopt, 0.0, 0, yopt, 0.0, 0);
-  plmtex("b", 3.0, 0.5, 0.5, xlabel.c_str());
-  plmtex("l", 5.0, 0.5, 0.5, ylabel.c_str());
-  plwidth(1.5);
-}
-
-struct LegendEntry {
-  std::string text;
-  int color = detail::kForeground;
-  bool line = true;
-  int line_style = 1;
-  const char* symbol = nullptr;  // drawn instead of / on the line
-  double symbol_scale = 1.0;
-};
-
-void legend(const std::vector<LegendEntry>& entries, PLINT position, double x = 0.0, double y = 0.0,
-            int columns = 1) {
-  if (entries.empty()) return;
-  const auto n = static_cast<PLINT>(entries.size());
-  std::vector<PLINT> opt(n), text_colors(n), line_colors(n), line_styles(n), symbol_colors(n), symbol_numbers(n);
-  std::vector<PLFLT> line_widths(n), symbol_scales(n);
-  std::vector<const char*> texts(n), symbols(n);
-  for (PLINT i = 0; i < n; ++i) {
-    const LegendEntry& e = entries[i];
-    opt[i] = (e.line ? PL_LEGEND_LINE : 0) | (e.symbol ? PL_LEGEND_SYMBOL : 0);
-    if (opt[i] == 0) opt[i] = PL_LEGEND_NONE;
-    text_colors[i] = detail::kForeground;
-    texts[i] = e.text.c_str();
-    line_colors[i] = e.color;
-    line_styles[i] = e.line_style;
-    line_widths[i] = 2.0;
-    symbol_colors[i] = e.color;
-    symbol_scales[i] = e.symbol_scale;
-    symbol_numbers[i] = 1;
-    symbols[i] = e.symbol ? e.symbol : "";
-  }
-  const PLINT rows = (n + columns - 1) / columns;
-  PLFLT width = 0, height = 0;
-  pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, x, y, 0.06,
-           detail::kBackground, detail::kMuted, 1, rows, columns, n, opt.data(), 0.8, 0.9, 2.2, 0.0,
-           text_colors.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, line_colors.data(),
-           line_styles.data(), line_widths.data(), symbol_colors.data(), symbol_scales.data(),
-           symbol_numbers.data(), symbols.data());
-}
-
-const PLINT kOutsideRight = PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT;
 
 // --------------------------------------------------------------- plots --
 

@@ -1,6 +1,5 @@
 #include "servosim/vs/stability_conditions.hpp"
 
-#include <Eigen/Eigenvalues>
 
 #include <sstream>
 
@@ -30,9 +29,7 @@ void judge(StabilityCondition& c, const MatrixX& M, double rel_tol) {
 }  // namespace
 
 double min_symmetric_eigenvalue(const MatrixX& M) {
-  const MatrixX S = 0.5 * (M + M.transpose());
-  const Eigen::SelfAdjointEigenSolver<MatrixX> eig(S, Eigen::EigenvaluesOnly);
-  return eig.eigenvalues()(0);
+  return symmetric_eigenvalues(MatrixX(0.5 * (M + M.transpose())))(0);
 }
 
 std::vector<StabilityCondition> stability_conditions(const StabilityInputs& in, double rel_tol) {

@@ -1,7 +1,5 @@
 #include "servosim/vs/virtual_link.hpp"
 
-#include <Eigen/QR>
-#include <Eigen/SVD>
 
 #include <cmath>
 #include <sstream>
@@ -28,8 +26,8 @@ int count_above(const Eigen::VectorXd& sigma) {
 MatrixX null_coefficients(const MatrixX& B) {
   const Eigen::Index n = B.cols();
   if (n == 0) return MatrixX(0, 0);
-  const Eigen::JacobiSVD<MatrixX> svd(B, Eigen::ComputeFullV);
-  return svd.matrixV().rightCols(n - count_above(svd.singularValues()));
+  const SvdFactors svd = svd_factors(B);
+  return svd.V.rightCols(n - count_above(svd.sigma));
 }
 
 std::string triple(int N, int T, int R) {
@@ -60,11 +58,11 @@ VirtualLink classify_kernel(const MatrixX& K_in) {
   VirtualLink out;
   MatrixX K(6, 0);
   if (K_in.cols() > 0) {
-    const Eigen::JacobiSVD<MatrixX> svd(K_in, Eigen::ComputeThinU);
-    const Eigen::VectorXd& sigma = svd.singularValues();
+    const SvdFactors svd = svd_factors(K_in);
+    const Eigen::VectorXd& sigma = svd.sigma;
     int r = 0;
     for (Eigen::Index i = 0; i < sigma.size(); ++i) r += sigma(i) > kLinkTolerance * sigma(0) ? 1 : 0;
-    K = svd.matrixU().leftCols(r);
+    K = svd.U.leftCols(r);
   }
   const int N = static_cast<int>(K.cols());
   const MatrixX Kv = K.topRows(3), Kw = K.bottomRows(3);
@@ -79,8 +77,8 @@ VirtualLink classify_kernel(const MatrixX& K_in) {
   // The free translations' directions (3 x T, orthonormal) and the
   // rotations' axis directions (3 x R, orthonormal: the range of Kw).
   MatrixX Td(3, 0), W(3, 0);
-  if (T > 0) Td = Eigen::HouseholderQR<MatrixX>(out.translations.topRows(3)).householderQ() * MatrixX::Identity(3, T);
-  if (R > 0) W = Eigen::JacobiSVD<MatrixX>(Kw, Eigen::ComputeThinU).matrixU().leftCols(R);
+  if (T > 0) Td = svd_factors(out.translations.topRows(3)).U.leftCols(T);  // the range of the translations (rank T)
+  if (R > 0) W = svd_factors(Kw).U.leftCols(R);
   const Matrix3 Pi = Matrix3::Identity() - Td * Td.transpose();  // onto what the translations do not reach
 
   // A common point Q, q = Q - P: every kernel twist is a pure rotation about

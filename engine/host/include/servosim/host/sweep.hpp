@@ -1,7 +1,7 @@
 // `servosim sweep`: the samples of a sweep file (servosim/scene/sweep.hpp),
 // each a full run through the same Simulation as `servosim run`, on one
 // Model per base scene (meshes read and libraries opened once, docs/design.md
-// "Model and runs"), on all cores. A sample is decided by the sweep's seed
+// "The model and the runs"), on all cores. A sample is decided by the sweep's seed
 // and its index alone, so results do not depend on how many workers, ranks
 // or shards ran them (docs/sweeps.md).
 #pragma once

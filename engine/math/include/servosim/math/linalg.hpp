@@ -213,6 +213,17 @@ detail::TransposedPlainOf<Derived> pseudo_inverse_tall(const Eigen::MatrixBase<D
 // motions that leave the features unchanged [6.87].
 MatrixX kernel_basis(const MatrixX& A, double rel_tol = kDefaultRankTolerance);
 
+// The SVD A = U diag(sigma) V^T of a dynamic matrix, compiled once here:
+// sigma descending, U thin (rows x min), V full (cols x cols).
+struct SvdFactors {
+  Eigen::VectorXd sigma;
+  MatrixX U, V;
+};
+SvdFactors svd_factors(const MatrixX& A);
+
+// The eigenvalues of the symmetric matrix S, ascending (compiled once here).
+Eigen::VectorXd symmetric_eigenvalues(const MatrixX& S);
+
 // True when span(B1) == span(B2) (both column bases of the same space R^n),
 // measured by the projector difference |P1 - P2| < tol.
 bool same_subspace(const MatrixX& B1, const MatrixX& B2, double tol = 1e-9);
