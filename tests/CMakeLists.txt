@@ -22,6 +22,11 @@ function(servosim_add_test name)
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE servosim_test_support ${ARG_LIBS})
   servosim_defaults(${name})
+  # Test code at -O1 in a Release build: its own work is small (the libraries
+  # and plugins it drives keep -O3), and its Eigen-heavy files compile about
+  # 30 % faster (camera_moments_test.cpp: 32 s at -O3, 23 s at -O1), which is
+  # most of CI's time. GCC takes the last -O.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   if(SERVOSIM_TEST_ENVIRONMENT)
     # gtest_discover_tests(PROPERTIES) splits a list-valued ENVIRONMENT into

@@ -217,7 +217,8 @@ int sweep_command(const SweepOptions& opt, const std::atomic<int>* interrupt) {
   output::SweepInfo info{sw.name, sw.seed, runner.size(), shards > 1 ? opt.shard : std::string()};
   std::vector<std::string> written;
   const std::vector<std::string> errors = write_outputs(*out, table, info, opt.no_plots, written);
-  const bool interrupted = table.rows.size() < indices.size();
+  const bool signalled = interrupt != nullptr && interrupt->load() != 0;
+  const bool interrupted = signalled || table.rows.size() < indices.size();  // (another rank's signal: fewer rows)
   if (!opt.quiet) {
     if (interrupted) std::cout << "interrupted: " << table.rows.size() << " of " << indices.size() << " samples ran\n";
     char rate[128];
@@ -230,7 +231,7 @@ int sweep_command(const SweepOptions& opt, const std::atomic<int>* interrupt) {
   }
   for (const auto& e : errors) std::cerr << "error: " << e << "\n";
   if (!errors.empty()) return kOutputFailed;
-  if (interrupted) return kInterruptedBase + (interrupt != nullptr && interrupt->load() != 0 ? interrupt->load() : SIGINT);
+  if (interrupted) return kInterruptedBase + (signalled ? interrupt->load() : SIGINT);
   return kDone;
 }
 

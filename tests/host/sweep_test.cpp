@@ -5,11 +5,17 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
+#include <thread>
 
 #include <Eigen/Geometry>
 
@@ -225,6 +231,37 @@ TEST(Sweep, MpirunWritesTheSameBytes) {
     EXPECT_EQ(test::read_file(dir / "mpi" / f), test::read_file(dir / "whole" / f)) << f;
   fs::remove_all(dir);
 #endif
+}
+
+// Nothing lost: SIGINT stops the sweep; the rows of the samples that ran and
+// the summary are written, the exit code is 128 + 2.
+TEST(Sweep, AnInterruptedSweepWritesTheSamplesThatRan) {
+  const fs::path dir = fresh_dir("interrupt");
+  // Far more samples than run in the 2 s before the signal.
+  const std::string sweep = write_sweep(dir, "scenes: [" + kScenes + "square_ibvs_mean.yaml]\nsamples: 200000\n"
+                                             "initial_pose: {translation: [{uniform: [-0.05, 0.05]}, 0, 0]}\n");
+  const std::string out = (dir / "out").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl(SERVOSIM_CLI, SERVOSIM_CLI, "sweep", sweep.c_str(), "-q", "-j", "2", "--no-plots", "-o", out.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const output::SweepTable table =
+      output::parse_results_csv(test::read_file(fs::path(out) / "results.csv"), "results.csv");
+  EXPECT_LT(table.rows.size(), 200000u);
+  const output::SweepInfo info = output::read_sweep_info(test::read_file(fs::path(out) / "summary.json"), "summary.json");
+  EXPECT_EQ(info.samples_total, 200000u);
+  EXPECT_NE(test::read_file(fs::path(out) / "summary.json").find("\"samples\": " + std::to_string(table.rows.size())),
+            std::string::npos);
+  fs::remove_all(dir);
 }
 
 // A bad key, a bad value: refused with file:line:column like a scene.

@@ -46,57 +46,15 @@ std::vector<std::string> primary_names(const SensorStack& stack) {
 }
 
 // The controller's D at the measured task, with the input a run gives it
-// (Simulation::Impl::iterate); its command is not applied.
+// (Simulation::Impl::call_controller, as an iteration calls it); its command
+// is not applied.
 void control_matrix(Simulation::Impl& impl, std::int64_t iteration, ConfigurationAnalysis& c) {
   SensorStack& sensors = impl.sensors;
-  const int k = sensors.k();
-  RowMajorD D = RowMajorD::Zero(6, k);
   const double lambda = impl.scene.controller.gain.at(sensors.e().norm());
-  const bool arm = sensors.joint_space();
-  const auto J_rows = impl.plant.jacobian();
-  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> J = J_rows;
-  const Eigen::VectorXd q = arm ? impl.plant.joint_positions() : Eigen::VectorXd();
-  Eigen::VectorXd q_dot = Eigen::VectorXd::Zero(impl.plant.dof()), q_dot_applied = q_dot;
-  const Vector6 v_applied = Vector6::Zero();
-
-  servosim_controller_input in{};
-  in.struct_size = sizeof in;
-  in.k = k;
-  in.s = sensors.s().data();
-  in.s_star = sensors.s_star().data();
-  in.e = sensors.e().data();
-  in.L_hat = sensors.L_hat().data();
-  in.L_star = sensors.L_star().data();
-  in.valid = sensors.valid().data();
-  in.k2 = sensors.k2();
-  in.s2 = sensors.s2().data();
-  in.L2 = sensors.L2().data();
-  in.lambda = lambda;
-  in.time = impl.time;
-  in.dt = impl.scene.timing.control_period;
-  in.iteration = iteration < 0 ? 0 : iteration;
-  in.v_applied = v_applied.data();
-  in.gain = &impl.gain;
-  in.plant = arm ? SERVOSIM_PLANT_ARM : SERVOSIM_PLANT_FREE_CAMERA;
-  in.n = impl.plant.dof();
-  in.J_s = arm ? sensors.J_s().data() : in.L_hat;
-  in.J_s_star = arm ? sensors.J_s_star().data() : in.L_star;
-  in.J = J.data();
-  in.q = arm ? q.data() : nullptr;
-  in.q_dot_applied = q_dot_applied.data();
-  in.q_min = arm ? impl.q_min.data() : nullptr;
-  in.q_max = arm ? impl.q_max.data() : nullptr;
-  in.J2 = arm ? sensors.J2().data() : in.L2;
+  impl.D.setZero();
   servosim_controller_output out{};
-  out.struct_size = sizeof out;
-  out.D = D.data();
-  out.has_D = 0;
-  out.rank = -1;
-  out.cond = kNaN;
-  out.lambda = kNaN;
-  out.q_dot = q_dot.data();
-  out.has_q_dot = 0;
-  const servosim_status st = impl.controller->compute(in, out);
+  const servosim_status st = impl.call_controller(lambda, iteration < 0 ? 0 : iteration, out);
+  const RowMajorD& D = impl.D;
   if (st != SERVOSIM_OK) {
     c.controller_problem = std::string(st == SERVOSIM_SINGULAR ? "the controller finds the task singular here"
                                                                : "the controller fails here") +

@@ -209,21 +209,11 @@ bool Simulation::Impl::step() {
   return false;
 }
 
-bool Simulation::Impl::iterate() {
-  const double dt = scene.timing.control_period;
-  if (auto stopped = sensors.measure(iteration, time)) {
-    stop(*stopped);
-    return false;
-  }
-  const int k = sensors.k();
-  const double error_norm = sensors.e().norm();
-  result.summary.final_error_norm = error_norm;
-  const double lambda = scene.controller.gain.at(error_norm);
-
-  // --- control
+servosim_status Simulation::Impl::call_controller(double lambda, std::int64_t at_iteration,
+                                                  servosim_controller_output& out) {
   servosim_controller_input in{};
   in.struct_size = sizeof in;
-  in.k = k;
+  in.k = sensors.k();
   in.s = sensors.s().data();
   in.s_star = sensors.s_star().data();
   in.e = sensors.e().data();
@@ -235,8 +225,8 @@ bool Simulation::Impl::iterate() {
   in.L2 = sensors.L2().data();
   in.lambda = lambda;
   in.time = time;
-  in.dt = dt;
-  in.iteration = iteration;
+  in.dt = scene.timing.control_period;
+  in.iteration = at_iteration;
   in.v_applied = v_applied.data();
   in.gain = &gain;
   // The plant's joint space (ABI 2.2); for the free camera J = I, J_s = L_hat.
@@ -253,7 +243,7 @@ bool Simulation::Impl::iterate() {
   in.q_min = arm ? q_min.data() : nullptr;
   in.q_max = arm ? q_max.data() : nullptr;
   in.J2 = arm ? sensors.J2().data() : in.L2;
-  servosim_controller_output out{};
+  out = servosim_controller_output{};
   out.struct_size = sizeof out;
   out.D = D.data();
   out.has_D = 0;
@@ -262,7 +252,24 @@ bool Simulation::Impl::iterate() {
   out.lambda = kNaN;
   out.q_dot = q_dot.data();
   out.has_q_dot = 0;
-  const servosim_status st = controller->compute(in, out);
+  return controller->compute(in, out);
+}
+
+bool Simulation::Impl::iterate() {
+  const double dt = scene.timing.control_period;
+  if (auto stopped = sensors.measure(iteration, time)) {
+    stop(*stopped);
+    return false;
+  }
+  const int k = sensors.k();
+  const double error_norm = sensors.e().norm();
+  result.summary.final_error_norm = error_norm;
+  const double lambda = scene.controller.gain.at(error_norm);
+
+  // --- control
+  const Eigen::VectorXd q = sensors.joint_space() ? plant.joint_positions() : Eigen::VectorXd();  // before the motion
+  servosim_controller_output out{};
+  const servosim_status st = call_controller(lambda, iteration, out);
   if (st != SERVOSIM_OK) {
     stop({st == SERVOSIM_SINGULAR ? "singular_task" : "plugin_error", "controller: " + controller->last_error()});
     return false;

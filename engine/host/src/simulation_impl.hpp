@@ -64,6 +64,10 @@ struct Simulation::Impl {
   void stop(const StopRequest& request);
   bool step();
   bool iterate();  // step()'s work; step() turns an exception into a stop
+  // Calls the controller on the sensors' stacked task and the plant now, as
+  // an iteration does (its input from these members; D and q_dot receive its
+  // matrix and joint command). Also for `servosim analyze` (analysis.cpp).
+  servosim_status call_controller(double lambda, std::int64_t at_iteration, servosim_controller_output& out);
   void log_row();
 };
 

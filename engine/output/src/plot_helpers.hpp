@@ -11,7 +11,12 @@
 
 #include <plplot.h>
 
+#include <filesystem>
+#include <system_error>
+
+#include "plot_process.hpp"
 #include "plplot_stream.hpp"
+#include "servosim/output/plots.hpp"
 
 namespace servosim::output::detail {
 
@@ -177,5 +182,31 @@ inline void legend(const std::vector<LegendEntry>& entries, PLINT position, doub
 }
 
 inline const PLINT kOutsideRight = PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT;
+
+// Runs the plot jobs (run_plot_jobs: in a child process) into `dir`,
+// created if missing, as a PlotResult; `who` starts the messages
+// ("write_plots").
+inline PlotResult run_plots_into(const std::string& dir, const std::vector<PlotJob>& jobs, const std::string& who) {
+  PlotResult result;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    for (const PlotJob& job : jobs)
+      result.failures.push_back({job.path, who + ": the " + job.what + " ('" + job.path +
+                                               "') was not written: cannot create the folder '" + dir +
+                                               "': " + ec.message()});
+    return result;
+  }
+  const std::vector<PlotOutcome> outcomes = run_plot_jobs(jobs);
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const PlotOutcome& o = outcomes[i];
+    if (o.written)
+      result.written.push_back(jobs[i].path);
+    else
+      result.failures.push_back({jobs[i].path, o.error});
+    for (const std::string& w : o.warnings) result.warnings.push_back({jobs[i].path, w});
+  }
+  return result;
+}
 
 }  // namespace servosim::output::detail

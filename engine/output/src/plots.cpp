@@ -896,26 +896,7 @@ PlotResult write_plots(const RunLog& log, const PlotSpec& spec, const std::strin
     jobs.push_back({target(plot_files::joints), "joints plot",
                     [&](const std::string& path, Warnings& w) { plot_joints(log, spec, path, w); }});
 
-  PlotResult result;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    for (const detail::PlotJob& job : jobs)
-      result.failures.push_back({job.path, "write_plots: the " + job.what + " ('" + job.path +
-                                               "') was not written: cannot create the folder '" + dir +
-                                               "': " + ec.message()});
-    return result;
-  }
-  const std::vector<detail::PlotOutcome> outcomes = detail::run_plot_jobs(jobs);
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const detail::PlotOutcome& o = outcomes[i];
-    if (o.written)
-      result.written.push_back(jobs[i].path);
-    else
-      result.failures.push_back({jobs[i].path, o.error});
-    for (const std::string& w : o.warnings) result.warnings.push_back({jobs[i].path, w});
-  }
-  return result;
+  return detail::run_plots_into(dir, jobs, "write_plots");
 }
 
 }  // namespace servosim::output

@@ -775,25 +775,7 @@ PlotResult write_sweep_plots(const SweepTable& table, const SweepPlotSpec& spec,
       jobs.push_back({target(p.file), p.what,
                       [&t, &spec, draw = p.draw](const std::string& path, Warnings& w) { draw(t, spec, path, w); }});
 
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    for (const detail::PlotJob& job : jobs)
-      result.failures.push_back({job.path, "write_sweep_plots: the " + job.what + " ('" + job.path +
-                                               "') was not written: cannot create the folder '" + dir +
-                                               "': " + ec.message()});
-    return result;
-  }
-  const std::vector<detail::PlotOutcome> outcomes = detail::run_plot_jobs(jobs);
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const detail::PlotOutcome& o = outcomes[i];
-    if (o.written)
-      result.written.push_back(jobs[i].path);
-    else
-      result.failures.push_back({jobs[i].path, o.error});
-    for (const std::string& w : o.warnings) result.warnings.push_back({jobs[i].path, w});
-  }
-  return result;
+  return detail::run_plots_into(dir, jobs, "write_sweep_plots");
 }
 
 }  // namespace servosim::output
