@@ -137,25 +137,8 @@ std::string issues(const PlotResult& r) {
 
 const Pose kWMcd = pose_from_translation_theta_u(Vector3(0, 0, 0.5), Vector3(3.14159265358979323846, 0, 0));
 
-struct PngInfo {
-  bool signature = false;
-  std::uint32_t width = 0, height = 0;
-};
-
-PngInfo png_info(const std::string& bytes) {
-  PngInfo info;
-  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (bytes.size() < 33) return info;
-  info.signature = std::equal(kSig, kSig + 8, reinterpret_cast<const unsigned char*>(bytes.data()));
-  if (bytes.compare(12, 4, "IHDR") != 0) return info;
-  auto be32 = [&](std::size_t at) {
-    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + at);
-    return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | p[3];
-  };
-  info.width = be32(16);
-  info.height = be32(20);
-  return info;
-}
+using test::png_info;
+using test::PngInfo;
 
 const char* const kAllPlots[] = {plot_files::image_trajectories, plot_files::velocity, plot_files::error,
                                  plot_files::camera_trajectory, plot_files::features};
