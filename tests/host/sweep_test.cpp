@@ -221,7 +221,12 @@ TEST(Sweep, MpirunWritesTheSameBytes) {
   const std::string sweep = write_sweep(dir, twenty_samples());
   const auto whole = test::servosim("sweep " + sweep + " -q -j 1 -o " + (dir / "whole").string());
   ASSERT_EQ(whole.code, 0) << whole.output;
-  const auto mpi = test::run_command(std::string(SERVOSIM_MPIEXEC) + " -n 2 --oversubscribe --allow-run-as-root " +
+  // In a sanitized build the ranks' leak check is off: OpenMPI's own libraries
+  // and the MCA components it unloads at MPI_Finalize leave blocks behind
+  // (stacks in libopen-pal, libmpi and unloaded modules, which no
+  // suppression can name); every other sanitizer check stays on.
+  const auto mpi = test::run_command("ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 " + std::string(SERVOSIM_MPIEXEC) +
+                                     " -n 2 --oversubscribe --allow-run-as-root " +
                                      SERVOSIM_CLI + " sweep " + sweep + " -o " + (dir / "mpi").string());
   ASSERT_EQ(mpi.code, 0) << mpi.output;
   EXPECT_NE(mpi.output.find("on 2 MPI ranks"), std::string::npos) << mpi.output;
