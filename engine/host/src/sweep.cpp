@@ -204,7 +204,7 @@ output::SweepRow SweepRunner::run(std::size_t index, const std::atomic<int>* int
   try {
     sim = std::make_unique<Simulation>(model);
     result = &sim->run({}, interrupt);
-  } catch (const SetupError& e) {  // this sample's variant refused by a plugin (e.g. s* not measurable)
+  } catch (const std::runtime_error&) {  // SetupError, PluginError: this sample's variant refused (e.g. s* not measurable)
     row.outcome = "setup_error";
     row.final_error_norm = row.final_translation_error_m = row.final_rotation_error_deg = kNaN;
     row.stability_min_eig_initial = row.stability_min_eig_least = kNaN;
