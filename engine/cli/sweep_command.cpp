@@ -114,13 +114,14 @@ std::vector<std::string> write_outputs(const OutputDir& dir, const output::Sweep
   return errors;
 }
 
-// Per scene: converged / all, for the closing lines.
+// Per law (a scene with its varied plugin parameters): converged / all, for the closing lines.
 void print_rates(const output::SweepTable& table) {
   std::map<std::string, std::pair<std::size_t, std::size_t>> rates;
   std::vector<std::string> order;
   for (const auto& r : table.rows) {
-    if (rates.find(r.scene) == rates.end()) order.push_back(r.scene);
-    auto& [k, n] = rates[r.scene];
+    const std::string law = output::law_of(table, r);
+    if (rates.find(law) == rates.end()) order.push_back(law);
+    auto& [k, n] = rates[law];
     k += r.outcome == "converged" ? 1 : 0;
     ++n;
   }
@@ -198,6 +199,7 @@ int sweep_command(const SweepOptions& opt, const std::atomic<int>* interrupt) {
   Progress progress(opt.quiet || mpi.rank() != 0, mine.size());
   const auto started = std::chrono::steady_clock::now();
   output::SweepTable table;
+  table.param_columns = runner.param_columns();
   table.varied_columns = runner.varied_columns();
   table.rows = host::run_samples(
       runner, mine, workers, [&](std::size_t done, std::size_t total) { progress(done, total); }, interrupt);
@@ -255,9 +257,11 @@ int merge_command(const MergeOptions& opt) {
     }
     if (d == 0) {
       info = part_info;
+      table.param_columns = part.param_columns;
       table.varied_columns = part.varied_columns;
     } else if (part_info.name != info.name || part_info.seed != info.seed ||
-               part_info.samples_total != info.samples_total || part.varied_columns != table.varied_columns) {
+               part_info.samples_total != info.samples_total || part.varied_columns != table.varied_columns ||
+               part.param_columns != table.param_columns) {
       throw OutputError("merge: '" + dir + "' holds another sweep (" + part_info.name + ", seed " +
                         std::to_string(part_info.seed) + ", " + std::to_string(part_info.samples_total) +
                         " samples) than '" + opt.shard_dirs.front() + "' (" + info.name + ", seed " +

@@ -8,15 +8,19 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <typeinfo>
 
 #include "fuzz_checks.hpp"
 #include "scene_mutator.hpp"
 #include "servosim/scene/scene_loader.hpp"
+#include "servosim/scene/sweep.hpp"
 
 namespace servosim::fuzz {
 namespace {
@@ -63,6 +67,56 @@ TEST(SceneLoaderFuzz, EveryVariantGivesASceneOrAMarkedSceneError) {
   fs::remove_all(root, ec);
   std::cout << "variants: " << count << ", loaded: " << loaded << ", refused: " << refused << "\n";
   EXPECT_GT(refused, static_cast<int>(count / 2));
+}
+
+// The same for sweep files: the shipped sweeps (scenes/sweeps/) mutated, the
+// scenes they name beside them; every variant gives a Sweep or a marked SceneError.
+TEST(SweepLoaderFuzz, EveryVariantGivesASweepOrAMarkedSceneError) {
+  std::vector<SeedScene> seeds = load_seed_scenes(SERVOSIM_SOURCE_DIR);
+  for (SeedScene& s : seeds) s.top_level = false;  // named by the sweeps, not checked themselves
+  std::vector<fs::path> sweeps;
+  for (const auto& entry : fs::directory_iterator(fs::path(SERVOSIM_SOURCE_DIR) / "scenes/sweeps"))
+    if (entry.path().extension() == ".yaml") sweeps.push_back(entry.path());
+  std::sort(sweeps.begin(), sweeps.end());
+  ASSERT_GE(sweeps.size(), 3u);
+  for (const fs::path& f : sweeps) {
+    std::ifstream in(f, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    seeds.push_back({"scenes/sweeps/" + f.filename().string(), text.str(), true});
+  }
+  const std::uint64_t seed = env_number("SERVOSIM_FUZZ_SEED", 20240611) + 2;
+  const std::size_t count = env_number("SERVOSIM_FUZZ_LOADER_VARIANTS", 1000) / 2;
+  const fs::path root = fs::temp_directory_path() /
+                        ("servosim_sweep_fuzz_" + std::to_string(::getpid()) + "_" +
+                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  int loaded = 0, refused = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Variant v = make_variant(seeds, seed, i);
+    const fs::path dir = root / ("v" + std::to_string(i));
+    write_variant(v, dir);
+    SCOPED_TRACE(v.description + "\n--- sweep:\n" + excerpt(v.files.at(v.scene)));
+    try {
+      scene::load_sweep((dir / v.scene).string());
+      ++loaded;
+    } catch (const scene::SceneError& e) {
+      ++refused;
+      for (const std::string& p : scene_error_problems(e.what(), e.mark().line, e.mark().column))
+        ADD_FAILURE() << p << "\n" << excerpt(e.what(), 1000);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "threw " << typeid(e).name() << ": " << excerpt(e.what(), 500);
+    } catch (...) {
+      ADD_FAILURE() << "threw something that is not a std::exception";
+    }
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    if (::testing::Test::HasFailure()) break;
+  }
+  std::error_code ec;
+  fs::remove_all(root, ec);
+  std::cout << "sweep variants: " << count << ", loaded: " << loaded << ", refused: " << refused << "\n";
+  EXPECT_GT(refused, static_cast<int>(count / 4));
+  EXPECT_GT(loaded, 0);
 }
 
 }  // namespace

@@ -12,10 +12,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include "run_servosim.hpp"
@@ -24,6 +26,8 @@
 #include "servosim/host/plant.hpp"
 #include "servosim/host/simulation.hpp"
 #include "servosim/math/theta_u.hpp"
+#include "servosim/math/twist_transform.hpp"
+#include "servosim/scene/scene_error.hpp"
 #include "servosim/output/log_columns.hpp"
 #include "servosim/robot/urdf.hpp"
 #include "servosim/scene/scene_loader.hpp"
@@ -225,6 +229,82 @@ TEST(ArmPlant, AKinematicJointStopsAtItsLimit) {
   EXPECT_TRUE(arm.control_pose().isApprox(r.wMb * r.model->link_pose(arm.joint_positions(), link) *
                                               scene.cameras[0].bMc,
                                           1e-14));
+}
+
+// The controller's model of the arm (kinematic_model, a hand-eye
+// model_pose): J-hat, on which the command q_dot = J-hat+ v is built,
+// against independent constructions of what it must be.
+TEST(ArmPlant, TheModelJacobianCarriesTheHandEyeAndKinematicErrors) {
+  scene::Scene base = scene::load_scene(kScenes + "arm_ibvs_square.yaml");
+  base.robots[0].actuation = scene::Robot::Actuation::Kinematic;
+  robot::VectorX q(6);
+  q << 0.2, -0.4, 1.1, 0.3, 0.9, -0.5;
+  const auto plant_of = [&](const scene::Scene& scene) {
+    auto world = std::make_unique<world::World>(scene);
+    world->set_robot_q(0, q);
+    return world;
+  };
+  {  // no error: J-hat is J
+    const auto world = plant_of(base);
+    const host::ArmPlant arm(*world, 0, world->frame_index("camera"));
+    EXPECT_FALSE(arm.has_model_error());
+    EXPECT_EQ(arm.model_jacobian(), arm.jacobian());
+  }
+  {  // hand-eye: the model's camera frame c' = c E, so J-hat = c'Vc J [6.6] with c'Mc = E^-1
+    scene::Scene scene = base;
+    Pose E = Pose::Identity();
+    E.linear() = (Eigen::AngleAxisd(0.35, Vector3::UnitZ()) * Eigen::AngleAxisd(0.09, Vector3::UnitX())).toRotationMatrix();
+    E.translation() = Vector3(0.01, -0.02, 0.005);
+    scene.cameras[0].model_bMc = scene.cameras[0].bMc * E;
+    const auto world = plant_of(scene);
+    const host::ArmPlant arm(*world, 0, world->frame_index("camera"));
+    ASSERT_TRUE(arm.has_model_error());
+    const Matrix6 cpVc = twist_transform(E.inverse());
+    EXPECT_LT((arm.model_jacobian() - cpVc * arm.jacobian()).norm(), 1e-12);
+    // The command is the model's: J-hat q_dot = v, J q_dot != v.
+    const Vector6 w = (Vector6() << 0.01, -0.02, 0.03, 0.1, -0.05, 0.2).finished();
+    EXPECT_LT((arm.model_jacobian() * arm.command_for(w) - w).norm(), 1e-12);
+    EXPECT_GT((arm.jacobian() * arm.command_for(w) - w).norm(), 1e-3);
+  }
+  {  // joint offsets: the true arm's J at the joints as the model reads them, q + offsets
+    scene::Scene scene = base;
+    scene.robots[0].joint_offsets = {0.01, -0.02, 0.015, 0.0, 0.03, -0.01};
+    const auto world = plant_of(scene);
+    const host::ArmPlant arm(*world, 0, world->frame_index("camera"));
+    ASSERT_TRUE(arm.has_model_error());
+    const robot::RobotModel urdf = robot::load_urdf(scene.robots[0].urdf_file);
+    const robot::VectorX read = q + Eigen::Map<const robot::VectorX>(scene.robots[0].joint_offsets.data(), 6);
+    const auto expected =
+        urdf.jacobian(read, urdf.link_index("tool0"), scene.cameras[0].bMc, robot::Expressed::Frame);
+    EXPECT_LT((arm.model_jacobian() - expected).norm(), 1e-14);
+  }
+  {  // lengths: an arm s times larger, its camera offset too, moves its camera s times
+     // faster for the same joint rates and turns it alike (similar geometry)
+    scene::Scene scene = base;
+    const double s = 1.3;
+    scene.robots[0].length_scale = s;
+    scene.cameras[0].model_bMc.translation() *= s;
+    const auto world = plant_of(scene);
+    const host::ArmPlant arm(*world, 0, world->frame_index("camera"));
+    ASSERT_TRUE(arm.has_model_error());
+    const auto J = arm.jacobian();
+    const auto Jm = arm.model_jacobian();
+    EXPECT_LT((Jm.topRows(3) - s * J.topRows(3)).norm(), 1e-12);
+    EXPECT_LT((Jm.bottomRows(3) - J.bottomRows(3)).norm(), 1e-12);
+    EXPECT_GT(J.topRows(3).norm(), 0.1);
+  }
+  // A kinematic model with the wrong number of joints is refused at its line.
+  scene::Scene bad = base;
+  bad.robots[0].joint_offsets = {0.1, 0.2};
+  bad.robots[0].kinematic_mark = scene::SourceMark{"arm.yaml", 7, 5};
+  try {
+    world::World world(bad);
+    ADD_FAILURE() << "accepted";
+  } catch (const scene::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("arm.yaml:7:5: robots[0].kinematic_model.joint_offsets: expected 6 joint offsets"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // Near a singular configuration (the wrist straight: joints 4 and 6

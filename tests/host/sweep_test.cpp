@@ -21,6 +21,8 @@
 
 #include "read_file.hpp"
 #include "run_servosim.hpp"
+#include "servosim/math/theta_u.hpp"
+#include "servosim/host/simulation.hpp"
 #include "servosim/scene/scene_error.hpp"
 #include "servosim/scene/scene_loader.hpp"
 #include "servosim/world/world_model.hpp"
@@ -160,8 +162,8 @@ TEST(Sweep, TheSameBytesWhateverTheWorkers) {
   const SweepRunner runner(scene::load_sweep(write_sweep(dir, twenty_samples())));
   std::vector<std::size_t> all(runner.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  output::SweepTable one{runner.varied_columns(), run_samples(runner, all, 1)};
-  output::SweepTable two{runner.varied_columns(), run_samples(runner, all, 2)};
+  output::SweepTable one{runner.param_columns(), runner.varied_columns(), run_samples(runner, all, 1)};
+  output::SweepTable two{runner.param_columns(), runner.varied_columns(), run_samples(runner, all, 2)};
   ASSERT_EQ(one.rows.size(), 20u);
   const std::string csv = output::format_results_csv(one);
   EXPECT_EQ(csv, output::format_results_csv(two));
@@ -295,18 +297,224 @@ TEST(Sweep, ABadSweepFileIsRefusedWithFileAndLine) {
   EXPECT_NE(e.find("sweep.yaml:1:10: scenes[0]: no scene file 'no_such_scene.yaml'"), std::string::npos) << e;
   e = refusal(head + "initial_pose: {angle_deg: {grid: [0, 180, 0]}}\n");
   EXPECT_NE(e.find("initial_pose.angle_deg.grid[2]"), std::string::npos) << e;
-  // An arm's camera is not free: its initial pose cannot be swept.
-  const std::string arm = write_sweep(dir, "scenes: [" + kScenes + "arm_ibvs_square.yaml]\ninitial_pose: {angle_deg: 10}\n");
+  // A fixed camera's (eye-to-hand) initial pose cannot be swept.
+  const std::string fixed =
+      write_sweep(dir, "scenes: [" + kScenes + "arm_eye_to_hand.yaml]\ninitial_pose: {angle_deg: 10}\n");
   try {
-    SweepRunner runner(scene::load_sweep(arm));
+    SweepRunner runner(scene::load_sweep(fixed));
     ADD_FAILURE() << "accepted";
   } catch (const scene::SceneError& ex) {
-    EXPECT_NE(std::string(ex.what()).find("is not free-flying (it rides robot"), std::string::npos) << ex.what();
+    EXPECT_NE(std::string(ex.what()).find("sweep.yaml:2:15: initial_pose: scene 'arm_eye_to_hand'"), std::string::npos)
+        << ex.what();
+    EXPECT_NE(std::string(ex.what()).find("is fixed (eye-to-hand)"), std::string::npos) << ex.what();
   }
+  // Model errors of an arm on a scene without one.
+  const std::string no_arm = write_sweep(dir, head + "model_errors: {hand_eye: {angle_deg: 5}}\n");
+  try {
+    SweepRunner runner(scene::load_sweep(no_arm));
+    ADD_FAILURE() << "accepted";
+  } catch (const scene::SceneError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("sweep.yaml:2:26: model_errors.hand_eye:"), std::string::npos) << ex.what();
+    EXPECT_NE(std::string(ex.what()).find("is not in an arm's hand"), std::string::npos) << ex.what();
+  }
+  e = refusal(head + "adaptive_gain: {l0: 1, linf: {values: [0.2, 1.5]}, slope0: 30}\n");
+  EXPECT_NE(e.find("sweep.yaml:2:16: adaptive_gain: expected every l0 above every linf"), std::string::npos) << e;
+  e = refusal(head + "gain: 0.5\nadaptive_gain: {l0: 1, linf: 0.1, slope0: 30}\n");
+  EXPECT_NE(e.find("expected one of 'gain' or 'adaptive_gain', got both"), std::string::npos) << e;
   // Through the command: exit 2, the file and line.
   const auto r = test::servosim("sweep " + write_sweep(dir, head + "sample: 3\n") + " -o " + (dir / "out").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("sweep.yaml:2:1: sample: unknown key 'sample'; did you mean 'samples'?"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+// A rejected plugin parameter: its owner unknown, its value refused by the
+// plugin, at the sweep file's line.
+TEST(Sweep, PluginParametersAreCheckedAtTheSweepsLine) {
+  const fs::path dir = fresh_dir("bad_params");
+  const std::string head = "scenes: [" + kScenes + "square_ibvs_mean.yaml]\n";
+  const auto refusal = [&](const std::string& body) {
+    try {
+      SweepRunner runner(scene::load_sweep(write_sweep(dir, head + body)));
+    } catch (const std::runtime_error& e) {  // SceneError, SetupError
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  std::string e = refusal("params:\n  q.depth: {values: [current]}\n");
+  EXPECT_NE(e.find("sweep.yaml:3:3: params.q.depth: scene 'square_ibvs_mean'"), std::string::npos) << e;
+  EXPECT_NE(e.find("'q' is neither 'controller' nor one of its sensors (controller, p)"), std::string::npos) << e;
+  e = refusal("params:\n  controller.combination: {values: [current, sideways]}\n");
+  EXPECT_NE(e.find("sweep.yaml:3:46"), std::string::npos) << "the refused value's place: " << e;
+  EXPECT_NE(e.find("sideways"), std::string::npos) << e;
+  e = refusal("params:\n  combination: mean\n");
+  EXPECT_NE(e.find("sweep.yaml:3:3: params.combination: expected <owner>.<parameter>"), std::string::npos) << e;
+  e = refusal("params:\n  p.depth: {values: [current, current]}\n");
+  EXPECT_NE(e.find("sweep.yaml:3:31: params.p.depth.values[1]: 'current' is listed twice"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
+// Plugin parameters are grid axes (the first ones): each sample runs as the
+// scene written with those values would, and the laws they make are
+// compared in the summary.
+TEST(Sweep, PluginParametersRunAsTheSceneWithThem) {
+  const fs::path dir = fresh_dir("params");
+  const SweepRunner runner(scene::load_sweep(write_sweep(
+      dir, "scenes: [" + kScenes + "square_ibvs_mean.yaml]\nparams:\n"
+           "  controller.combination: {values: [current, desired]}\n  p.depth: {values: [current, desired]}\n"
+           "initial_pose: {angle_deg: {grid: [10, 30, 2]}}\nmax_iterations: 400\n")));
+  ASSERT_EQ(runner.size(), 8u);
+  EXPECT_EQ(runner.param_columns(), (std::vector<std::string>{"controller.combination", "p.depth"}));
+  EXPECT_EQ(runner.varied_columns(), (std::vector<std::string>{"angle_deg", "tx", "ty", "tz"}));
+  // Sample 5 = (combination 1, depth 0, angle 1): desired, current, 30 degrees.
+  const SweepSample s = runner.sample(5);
+  EXPECT_EQ(s.params, (std::vector<std::size_t>{1, 0}));
+  EXPECT_EQ(s.angle_deg, 30.0);
+
+  // The same run built by hand from the scene file.
+  scene::Scene scene = scene::load_scene(kScenes + "square_ibvs_mean.yaml");
+  for (auto& p : scene.controller.params)
+    if (p.key == "combination") p.value = "desired";
+  scene::Camera& c = scene.cameras.front();
+  Pose cdMc = Pose::Identity();
+  cdMc.linear() = Eigen::AngleAxisd(30.0 * M_PI / 180.0, Vector3::UnitZ()).toRotationMatrix();
+  c.wMc_initial = c.wMc_desired * cdMc;
+  scene.stop.max_iterations = 400;
+  Simulation by_hand(make_model(scene));
+  const RunResult& expected = by_hand.run();
+  const output::SweepRow row = runner.run(5);
+  EXPECT_EQ(row.params, (std::vector<std::string>{"desired", "current"}));
+  EXPECT_EQ(row.outcome, expected.summary.reason);
+  EXPECT_EQ(row.iterations, expected.summary.iterations);
+  EXPECT_EQ(row.final_error_norm, expected.summary.final_error_norm);
+  // The current-L law (sample 1: 0, 0, 1) differs from the desired-L one on the same start.
+  const output::SweepRow current = runner.run(1);
+  EXPECT_EQ(current.params, (std::vector<std::string>{"current", "current"}));
+  EXPECT_NE(current.final_error_norm, row.final_error_norm);
+
+  std::vector<std::size_t> all(runner.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  output::SweepTable table{runner.param_columns(), runner.varied_columns(), run_samples(runner, all, 2)};
+  const std::string csv = output::format_results_csv(table);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).substr(0, 58),
+            "sample,scene,controller.combination,p.depth,angle_deg,tx,t");
+  EXPECT_NE(csv.find("\n5,square_ibvs_mean,desired,current,30,0,0,0,"), std::string::npos) << csv;
+  EXPECT_EQ(output::format_results_csv(output::parse_results_csv(csv, "results.csv")), csv);
+  const std::string summary = output::format_sweep_summary_json(table, {"params", 1, 8, ""});
+  EXPECT_NE(summary.find("\"square_ibvs_mean [combination=desired, depth=current]\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"params\": [\n    \"controller.combination\",\n    \"p.depth\"\n  ]"), std::string::npos)
+      << summary;
+  fs::remove_all(dir);
+}
+
+// The adaptive gain's parameters: the sample's scene has the drawn law.
+TEST(Sweep, TheAdaptiveGainVaries) {
+  const fs::path dir = fresh_dir("adaptive");
+  const SweepRunner runner(scene::load_sweep(write_sweep(
+      dir, "scenes: [" + kScenes + "square_ibvs_mean.yaml]\nsamples: 3\n"
+           "adaptive_gain: {l0: {uniform: [2, 4]}, linf: {values: [0.2, 0.4]}, slope0: 30}\n")));
+  ASSERT_EQ(runner.size(), 6u);
+  EXPECT_EQ(runner.varied_columns(), (std::vector<std::string>{"gain_l0", "gain_linf", "gain_slope0"}));
+  for (std::size_t i = 0; i < runner.size(); ++i) {
+    const SweepSample s = runner.sample(i);
+    const scene::Gain& g = runner.scene_of(s).controller.gain;
+    EXPECT_TRUE(g.adaptive);
+    EXPECT_EQ(g.l0, s.gain_l0);
+    EXPECT_GE(g.l0, 2.0);
+    EXPECT_LE(g.l0, 4.0);
+    EXPECT_EQ(g.linf, i < 3 ? 0.2 : 0.4);
+    EXPECT_EQ(g.slope0, 30.0);
+  }
+  const output::SweepRow row = runner.run(0);
+  EXPECT_EQ(row.outcome, "converged");
+  fs::remove_all(dir);
+}
+
+// A camera in an arm's hand: the arm's initial q is solved for each
+// sample's start; a start out of its reach is outcome `unreachable`.
+TEST(Sweep, AnArmsCameraStartsWhereTheSampleSays) {
+  const fs::path dir = fresh_dir("arm_start");
+  const SweepRunner runner(scene::load_sweep(write_sweep(
+      dir, "scenes: [" + kScenes + "arm_ibvs_square.yaml]\n"
+           "initial_pose: {about: target, axis: [1, 0, 0], angle_deg: 15, translation: [0, 0, {values: [0, -3]}]}\n"
+           "max_iterations: 30\n")));
+  ASSERT_EQ(runner.size(), 2u);
+  const scene::Scene scene = runner.scene_of(runner.sample(0));
+  const Model base(*make_model(scene::load_scene(kScenes + "arm_ibvs_square.yaml")), scene);
+  const world::WorldModel::RobotSpec& arm = base.world().robots().front();
+  const Pose wMc = arm.wMb * arm.model->link_pose(arm.q_initial, arm.model->link_index("tool0")) * scene.cameras[0].bMc;
+  EXPECT_LT((wMc.matrix() - scene.cameras[0].wMc_initial.matrix()).norm(), 1e-9)
+      << "the arm puts the camera at the sample's start";
+  const Pose cdMc = scene.cameras[0].wMc_desired.inverse() * scene.cameras[0].wMc_initial;
+  EXPECT_NEAR(theta_u_from_rotation(cdMc.linear()).norm() * 180.0 / M_PI, 15.0, 1e-9);
+  const output::SweepRow reachable = runner.run(0);
+  EXPECT_EQ(reachable.outcome, "max_iterations");
+  EXPECT_TRUE(std::isfinite(reachable.final_error_norm));
+  const output::SweepRow far = runner.run(1);  // 3 m behind the desired pose: out of the arm's reach
+  EXPECT_EQ(far.outcome, "unreachable");
+  EXPECT_EQ(far.iterations, 0);
+  fs::remove_all(dir);
+}
+
+// An arm stopped at a joint limit short of convergence: outcome
+// `joint_limit`; the joint-limit avoidance (a varied controller parameter)
+// converges from the same start.
+TEST(Sweep, AJointHeldAtItsLimitIsTheOutcome) {
+  const fs::path dir = fresh_dir("joint_limit");
+  const SweepRunner runner(scene::load_sweep(write_sweep(
+      dir, "scenes: [" + kScenes + "arm_joint_limits.yaml]\nparams: {controller.joint_limits: {values: [off, projector]}}\n"
+           "max_iterations: 800\n")));
+  ASSERT_EQ(runner.size(), 2u);
+  EXPECT_EQ(runner.run(0).outcome, "joint_limit");
+  EXPECT_EQ(runner.run(1).outcome, "converged");
+  fs::remove_all(dir);
+}
+
+// The hand-eye rotation about the optical axis: the closed loop's product
+// (J J-hat+ D) L of log.csv's stability_min_eig is positive definite for a
+// small error and not past 90 degrees, where the arm's camera turns away.
+TEST(Sweep, AHandEyeErrorEntersTheArmsCommand) {
+  const fs::path dir = fresh_dir("hand_eye");
+  const SweepRunner runner(scene::load_sweep(write_sweep(
+      dir, "scenes: [" + kScenes + "arm_ibvs_square.yaml]\n"
+           "model_errors: {hand_eye: {axis: [0, 0, 1], angle_deg: {values: [10, 120]}, translation: [0.01, 0, 0]}}\n")));
+  EXPECT_EQ(runner.varied_columns(),
+            (std::vector<std::string>{"hand_eye_angle_deg", "hand_eye_tx", "hand_eye_ty", "hand_eye_tz"}));
+  const scene::Scene scene = runner.scene_of(runner.sample(1));
+  const Pose E = scene.cameras[0].bMc.inverse() * scene.cameras[0].model_bMc;
+  EXPECT_NEAR(theta_u_from_rotation(E.linear()).z() * 180.0 / M_PI, 120.0, 1e-9);
+  EXPECT_TRUE(E.translation().isApprox(Vector3(0.01, 0, 0), 1e-14));
+  const output::SweepRow small = runner.run(0), large = runner.run(1);
+  EXPECT_EQ(small.outcome, "converged");
+  EXPECT_GT(small.stability_min_eig_initial, 0.0);
+  EXPECT_NE(large.outcome, "converged");
+  EXPECT_LT(large.stability_min_eig_initial, 0.0);
+  fs::remove_all(dir);
+}
+
+// The arm's kinematic model: its link lengths and joint offsets per sample.
+TEST(Sweep, TheArmsKinematicModelVaries) {
+  const fs::path dir = fresh_dir("kinematic");
+  const SweepRunner runner(scene::load_sweep(write_sweep(
+      dir, "scenes: [" + kScenes + "arm_ibvs_square.yaml]\nsamples: 2\n"
+           "model_errors: {link_length_scale: {values: [1, 1.2]}, joint_offset_deg: {uniform: [-2, 2]}}\n")));
+  ASSERT_EQ(runner.size(), 4u);
+  EXPECT_EQ(runner.varied_columns(),
+            (std::vector<std::string>{"link_length_scale", "joint_offset_deg_0", "joint_offset_deg_1",
+                                      "joint_offset_deg_2", "joint_offset_deg_3", "joint_offset_deg_4",
+                                      "joint_offset_deg_5"}));
+  const SweepSample s = runner.sample(3);
+  const scene::Scene scene = runner.scene_of(s);
+  const scene::Robot& r = scene.robots[0];
+  EXPECT_EQ(r.length_scale, 1.2);
+  ASSERT_EQ(r.joint_offsets.size(), 6u);
+  std::set<double> offsets;
+  for (std::size_t j = 0; j < 6; ++j) {
+    EXPECT_DOUBLE_EQ(r.joint_offsets[j], s.joint_offset_deg[j] * M_PI / 180.0);
+    EXPECT_LE(std::abs(s.joint_offset_deg[j]), 2.0);
+    offsets.insert(s.joint_offset_deg[j]);
+  }
+  EXPECT_EQ(offsets.size(), 6u) << "a draw per joint";
   fs::remove_all(dir);
 }
 

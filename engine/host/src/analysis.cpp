@@ -71,7 +71,7 @@ void control_matrix(Simulation::Impl& impl, std::int64_t iteration, Configuratio
   }
   c.has_D = true;
   c.D = D;
-  if (sensors.has_L_true()) c.logged_stability = stability_min_eig(D, sensors.L_true());
+  c.logged_stability = impl.stability(D);
 }
 
 // The first three points of each camera_points sensor's target (>= 3 points), in its camera's frame.

@@ -37,6 +37,35 @@ ResolvedPlugin resolve(const loader::PluginRegistry& registry, const std::string
   return out;
 }
 
+// The same parameters, as written (their marks aside).
+bool same_params(const std::vector<scene::PluginParam>& a, const std::vector<scene::PluginParam>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].key != b[i].key || a[i].value != b[i].value || a[i].is_list != b[i].is_list || a[i].items != b[i].items)
+      return false;
+  return true;
+}
+
+// The parameters of an entry of a variant, validated again by the base's
+// plugin when they differ from the base's (a sweep varies them).
+ResolvedPlugin revalidate(const ResolvedPlugin& base, const std::vector<scene::PluginParam>& base_params,
+                          const std::vector<scene::PluginParam>& params, const scene::SourceMark& mark,
+                          const std::string& field, const std::string& description) {
+  if (same_params(base_params, params)) return base;
+  ResolvedPlugin out;
+  out.plugin = base.plugin;
+  try {
+    loader::ParamOwner owner;
+    owner.field = field;
+    owner.description = description;
+    owner.mark = mark;
+    out.params = loader::validate_params(out.plugin, params, owner);
+  } catch (const loader::PluginError& e) {  // names the parameter's file:line:col
+    throw SetupError(e.what());
+  }
+  return out;
+}
+
 }  // namespace
 
 Model::Model(scene::Scene scene, const loader::PluginRegistry& registry) : scene_(std::move(scene)) {
@@ -66,10 +95,15 @@ Model::Model(scene::Scene scene, const loader::PluginRegistry& registry) : scene
 }
 
 Model::Model(const Model& base, scene::Scene varied)
-    : scene_(std::move(varied)),
-      world_(std::make_shared<const world::WorldModel>(base.world().with_initial_poses(scene_))),
-      sensors_(base.sensors_),
-      controller_(base.controller_) {}
+    : scene_(std::move(varied)), world_(std::make_shared<const world::WorldModel>(base.world().variant(scene_))) {
+  for (std::size_t i = 0; i < scene_.sensors.size(); ++i) {
+    const scene::Sensor& spec = scene_.sensors[i];
+    sensors_.push_back(revalidate(base.sensors_.at(i), base.scene_.sensors.at(i).params, spec.params, spec.mark,
+                                  "sensors[" + std::to_string(i) + "]", "sensor '" + spec.name + "'"));
+  }
+  controller_ = revalidate(base.controller_, base.scene_.controller.params, scene_.controller.params,
+                           scene_.controller.mark, "controller", "the controller");
+}
 
 std::string Model::sensor_label(std::size_t i) const {
   return "sensors[" + std::to_string(i) + "] (" + scene_.sensors.at(i).name + ")";

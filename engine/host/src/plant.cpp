@@ -73,6 +73,11 @@ ArmPlant::ArmPlant(world::World& world, int robot, int frame) : world_(world), r
   link_ = link_of(frame);
   if (link_ < 0) throw std::logic_error("ArmPlant: frame " + world.frame_name(frame) + " is not on the robot");
   lMc_ = pose_on_link(frame);
+  model_lMc_ = Pose::Identity();
+  for (int f = frame; world_.frame_spec(f).kind != world::WorldModel::FrameSpec::Kind::Link;
+       f = world_.frame_spec(f).carrier)
+    model_lMc_ = world_.frame_spec(f).model_bMf * model_lMc_;
+  model_error_ = world.robot(robot).kinematic_error || !(model_lMc_.matrix() == lMc_.matrix());
 }
 
 Pose ArmPlant::pose_on_link(int frame) const {
@@ -87,6 +92,13 @@ int ArmPlant::dof() const { return world_.robot(robot_).model->dof(); }
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> ArmPlant::jacobian() const {
   return world_.robot(robot_).model->jacobian(world_.robot_q(robot_), link_, lMc_, robot::Expressed::Frame);
+}
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> ArmPlant::model_jacobian() const {
+  if (!model_error_) return jacobian();
+  const auto& r = world_.robot(robot_);
+  return r.controller_model->jacobian(world_.robot_q(robot_) + r.joint_offsets, link_, model_lMc_,
+                                      robot::Expressed::Frame);
 }
 
 int ArmPlant::link_of(int frame) const {
@@ -131,7 +143,7 @@ bool ArmPlant::apply(const Eigen::VectorXd& q_dot, double dt) {
 }
 
 Eigen::VectorXd ArmPlant::command_for(const Vector6& v) const {
-  const Eigen::Matrix<double, 6, Eigen::Dynamic> J = jacobian();
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> J = model_jacobian();
   const Eigen::VectorXd sigma = singular_values(J);
   const double sigma_min = sigma.size() == 6 ? sigma(5) : 0.0;
   // Damping only near a singular configuration: with mu^2 = s0^2 - sigma_min^2

@@ -198,8 +198,8 @@ std::optional<StopRequest> SensorStack::measure(int64_t iteration, double time) 
   has_true_ = true;
   const Pose& wMc = world_.wMf(control_frame_);
   const servosim_measure_request req = request(SERVOSIM_AT_CURRENT, SERVOSIM_FOR_S, iteration, time);
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J_plant;  // the arm's J, for J_s
-  if (joint_space_) J_plant = plant_.jacobian();
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J_plant;  // the arm's J as the controller models it, for J_s
+  if (joint_space_) J_plant = plant_.model_jacobian();
   Eigen::Matrix<double, Eigen::Dynamic, 6> J_pinv;    // J+, when a sensor needs it
   for (auto& slot : slots_) {
     const std::string& name = slot.spec->name;
@@ -248,7 +248,7 @@ std::optional<StopRequest> SensorStack::measure(int64_t iteration, double time) 
       if (slot.object >= 0)
         K.noalias() -= twist_transform(inverse(world_.wMf(slot.frame)) * world_.wMf(slot.object)) *
                        plant_.frame_jacobian(slot.object);
-      if (J_pinv.rows() == 0) J_pinv = pseudo_inverse(plant_.jacobian());
+      if (J_pinv.rows() == 0) J_pinv = pseudo_inverse(plant_.model_jacobian());
       M = K * J_pinv;
     } else if (slot.frame != control_frame_) {
       M = twist_transform(inverse(world_.wMf(slot.frame)) * wMc);

@@ -80,11 +80,17 @@ void Simulation::Impl::create_controller() {
   }
   D = RowMajorD::Zero(6, sensors.k());
   q_dot = q_dot_applied = Eigen::VectorXd::Zero(plant.dof());
-  J_rows = plant.jacobian();
+  J_rows = plant.model_jacobian();
   if (sensors.joint_space()) {
     q_min = plant.lower_limits();
     q_max = plant.upper_limits();
   }
+}
+
+double Simulation::Impl::stability(const RowMajorD& D) const {
+  if (!sensors.has_L_true()) return kNaN;
+  if (!plant.has_model_error()) return stability_min_eig(D, sensors.L_true());
+  return stability_min_eig(RowMajorD(plant.jacobian() * pseudo_inverse(plant.model_jacobian()) * D), sensors.L_true());
 }
 
 void Simulation::Impl::make_log() {
@@ -231,7 +237,7 @@ servosim_status Simulation::Impl::call_controller(double lambda, std::int64_t at
   in.gain = &gain;
   // The plant's joint space (ABI 2.2); for the free camera J = I, J_s = L_hat.
   const bool arm = sensors.joint_space();
-  if (arm) J_rows = plant.jacobian();  // the free camera's stays I6 (set once): no work in its loop
+  if (arm) J_rows = plant.model_jacobian();  // the free camera's stays I6 (set once): no work in its loop
   const Eigen::VectorXd q = arm ? plant.joint_positions() : Eigen::VectorXd();
   in.plant = arm ? SERVOSIM_PLANT_ARM : SERVOSIM_PLANT_FREE_CAMERA;
   in.n = plant.dof();
@@ -298,7 +304,7 @@ bool Simulation::Impl::iterate() {
     rank = rc.rank;
     cond = rc.cond;
   }
-  const double stability = out.has_D != 0 && sensors.has_L_true() ? stability_min_eig(D, sensors.L_true()) : kNaN;
+  const double stability = out.has_D != 0 ? this->stability(D) : kNaN;
 
   // --- log
   const Pose& wMc = plant.control_pose();

@@ -42,7 +42,7 @@ struct Simulation::Impl {
   // The plant's command in its joint space: the controller's buffer, the last
   // applied one, and an arm's limits (ABI 2.2 controller input).
   Eigen::VectorXd q_dot, q_dot_applied, q_min, q_max;
-  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> J_rows;  // the plant's J now, as the input passes it
+  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> J_rows;  // the plant's model J now, as the input passes it
   Eigen::VectorXd q_previous;  // an arm's joints at the previous iteration (empty at the first)
   // An arm's events over the run, for summary.json: the smallest sigma_min
   // of J, the iterations whose q_dot was damped (sigma_min below
@@ -68,6 +68,11 @@ struct Simulation::Impl {
   // an iteration does (its input from these members; D and q_dot receive its
   // matrix and joint command). Also for `servosim analyze` (analysis.cpp).
   servosim_status call_controller(double lambda, std::int64_t at_iteration, servosim_controller_output& out);
+  // log.csv's stability_min_eig for the controller's D (NaN without L_true):
+  // the symmetric part of D L_true, or, with a model error of the arm (the
+  // command q_dot = J-hat+ v moves the control frame by J J-hat+ v), of
+  // (J J-hat+ D) L_true.
+  double stability(const RowMajorD& D) const;
   void log_row();
 };
 

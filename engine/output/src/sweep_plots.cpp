@@ -146,11 +146,21 @@ Tally tally(const SweepTable& table, std::size_t column) {
   std::vector<std::string> names;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
     const SweepRow& r = table.rows[i];
-    const auto [it, fresh] = scene_index.emplace(r.scene, t.scenes.size());
-    if (fresh) t.scenes.push_back(r.scene);
+    const std::string law = law_of(table, r);  // a scene with its varied plugin parameters
+    const auto [it, fresh] = scene_index.emplace(law, t.scenes.size());
+    if (fresh) t.scenes.push_back(law);
     scene_of[i] = it->second;
     if (std::find(names.begin(), names.end(), r.outcome) == names.end()) names.push_back(r.outcome);
   }
+  // Laws of one scene that differ by their parameters only: named by the
+  // parameters ("combination=mean, depth=current"), the legend kept short.
+  const bool one_scene = std::all_of(table.rows.begin(), table.rows.end(),
+                                     [&](const SweepRow& r) { return r.scene == table.rows.front().scene; });
+  if (one_scene && !table.param_columns.empty() && !table.rows.empty())
+    for (std::string& name : t.scenes) {
+      const std::size_t prefix = table.rows.front().scene.size() + 2;  // "<scene> ["
+      if (name.size() > prefix) name = name.substr(prefix, name.size() - prefix - 1);
+    }
   for (const KnownOutcome& k : kKnownOutcomes)
     if (std::find(names.begin(), names.end(), k.name) != names.end()) {
       t.outcomes.emplace_back(k.name);

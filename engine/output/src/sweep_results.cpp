@@ -39,17 +39,36 @@ std::vector<std::string> split(const std::string& line) {
 
 }  // namespace
 
+std::string law_of(const SweepTable& table, const SweepRow& row) {
+  if (table.param_columns.empty()) return row.scene;
+  std::string out = row.scene + " [";
+  for (std::size_t i = 0; i < table.param_columns.size(); ++i) {
+    const std::string& column = table.param_columns[i];
+    std::string key = column.substr(column.find('.') + 1);
+    for (std::size_t j = 0; j < table.param_columns.size(); ++j)
+      if (j != i && table.param_columns[j].substr(table.param_columns[j].find('.') + 1) == key) key = column;
+    out += (i > 0 ? ", " : "") + key + "=" + (i < row.params.size() ? row.params[i] : std::string("?"));
+  }
+  return out + "]";
+}
+
 std::string format_results_csv(const SweepTable& table) {
   std::string out = "sample,scene";
+  for (const auto& c : table.param_columns) out += "," + c;
   for (const auto& c : table.varied_columns) out += "," + c;
   for (const char* c : kTail) out += std::string(",") + c;
   out += "\n";
   for (const SweepRow& r : table.rows) {
+    if (r.params.size() != table.param_columns.size())
+      throw std::invalid_argument("format_results_csv: sample " + std::to_string(r.sample) + " has " +
+                                  std::to_string(r.params.size()) + " parameter values for " +
+                                  std::to_string(table.param_columns.size()) + " columns");
     if (r.varied.size() != table.varied_columns.size())
       throw std::invalid_argument("format_results_csv: sample " + std::to_string(r.sample) + " has " +
                                   std::to_string(r.varied.size()) + " varied values for " +
                                   std::to_string(table.varied_columns.size()) + " columns");
     out += std::to_string(r.sample) + "," + r.scene;
+    for (const std::string& v : r.params) out += "," + v;
     for (double v : r.varied) out += "," + number(v);
     out += "," + std::to_string(r.seed) + "," + r.outcome + "," + std::to_string(r.iterations);
     for (double v : {r.final_error_norm, r.final_translation_error_m, r.final_rotation_error_deg, r.path_length_m,
@@ -72,11 +91,17 @@ SweepTable parse_results_csv(const std::string& text, const std::string& file) {
   const std::vector<std::string> header = split(line);
   if (header.size() < 2 + kTailCount || header[0] != "sample" || header[1] != "scene")
     throw bad("not the header of a sweep's results.csv (sample,scene,...)");
-  const std::size_t varied = header.size() - 2 - kTailCount;
+  // The parameter columns (named <owner>.<key>) first, then the numbers.
+  std::size_t params = 0;
+  while (2 + params < header.size() - kTailCount && header[2 + params].find('.') != std::string::npos) ++params;
+  const std::size_t varied = header.size() - 2 - kTailCount - params;
+  const std::size_t first_varied = 2 + params;
   for (std::size_t i = 0; i < kTailCount; ++i)
-    if (header[2 + varied + i] != kTail[i]) throw bad("expected the column '" + std::string(kTail[i]) + "', got '" +
-                                                      header[2 + varied + i] + "'");
-  table.varied_columns.assign(header.begin() + 2, header.begin() + 2 + static_cast<std::ptrdiff_t>(varied));
+    if (header[first_varied + varied + i] != kTail[i])
+      throw bad("expected the column '" + std::string(kTail[i]) + "', got '" + header[first_varied + varied + i] + "'");
+  table.param_columns.assign(header.begin() + 2, header.begin() + static_cast<std::ptrdiff_t>(first_varied));
+  table.varied_columns.assign(header.begin() + static_cast<std::ptrdiff_t>(first_varied),
+                              header.begin() + static_cast<std::ptrdiff_t>(first_varied + varied));
   const auto real = [&](const std::string& field, const std::string& column) {
     char* end = nullptr;
     const double v = std::strtod(field.c_str(), &end);
@@ -99,8 +124,9 @@ SweepTable parse_results_csv(const std::string& text, const std::string& file) {
     SweepRow r;
     r.sample = static_cast<std::size_t>(whole(f[0], "sample"));
     r.scene = f[1];
-    for (std::size_t i = 0; i < varied; ++i) r.varied.push_back(real(f[2 + i], header[2 + i]));
-    std::size_t k = 2 + varied;
+    for (std::size_t i = 0; i < params; ++i) r.params.push_back(f[2 + i]);
+    for (std::size_t i = 0; i < varied; ++i) r.varied.push_back(real(f[first_varied + i], header[first_varied + i]));
+    std::size_t k = first_varied + varied;
     r.seed = whole(f[k++], "seed");
     r.outcome = f[k++];
     r.iterations = static_cast<std::int64_t>(whole(f[k++], "iterations"));
@@ -136,8 +162,9 @@ std::string format_sweep_summary_json(const SweepTable& table, const SweepInfo& 
   std::map<std::string, Tally> per_scene;
   Tally all;
   for (const SweepRow& r : table.rows) {
-    if (per_scene.find(r.scene) == per_scene.end()) order.push_back(r.scene);
-    for (Tally* t : {&per_scene[r.scene], &all}) {
+    const std::string law = law_of(table, r);
+    if (per_scene.find(law) == per_scene.end()) order.push_back(law);
+    for (Tally* t : {&per_scene[law], &all}) {
       ++t->n;
       ++t->outcomes[r.outcome];
       if (r.outcome == "converged") t->converged_iterations.push_back(static_cast<double>(r.iterations));
@@ -176,6 +203,7 @@ std::string format_sweep_summary_json(const SweepTable& table, const SweepInfo& 
   j["samples_total"] = info.samples_total;
   j["samples"] = table.rows.size();
   if (!info.shard.empty()) j["shard"] = info.shard;
+  if (!table.param_columns.empty()) j["params"] = table.param_columns;
   j["varied"] = table.varied_columns;
   ordered_json scenes = ordered_json::object();
   for (const auto& name : order) scenes[name] = describe(per_scene[name]);

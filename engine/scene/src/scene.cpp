@@ -13,6 +13,13 @@ std::string SourceMark::str() const {
   return out;
 }
 
+bool Robot::has_kinematic_error() const {
+  if (length_scale != 1.0) return true;
+  for (const double o : joint_offsets)
+    if (o != 0.0) return true;
+  return false;
+}
+
 long Timing::physics_steps_per_control() const { return std::lround(control_period / physics_step); }
 
 double Gain::at(double error_norm) const {

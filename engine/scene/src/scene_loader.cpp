@@ -275,7 +275,8 @@ void check_polygon(const YamlNode& list, const std::vector<Vector3>& vertices, c
 // ---- robots -------------------------------------------------------------------
 
 Robot read_robot(const YamlNode& node, const std::string& path) {
-  const MapView map(node, path, {"name", "urdf", "base", "actuation", "q_initial", "q_initial_deg"});
+  const MapView map(node, path,
+                    {"name", "urdf", "base", "actuation", "q_initial", "q_initial_deg", "kinematic_model"});
   Robot robot;
   robot.mark = node.mark;
   const YamlNode& name = map.require("name");
@@ -308,6 +309,28 @@ Robot read_robot(const YamlNode& node, const std::string& path) {
       robot.q_initial.push_back(deg ? v * M_PI / 180.0 : v);
     }
     robot.q_mark = q->value.mark;
+  }
+  // The controller's model of the kinematics (the joint count is checked
+  // against the URDF when the world is built).
+  if (const YamlNode* km = map.find("kinematic_model")) {
+    const std::string kpath = map.path_of("kinematic_model");
+    const MapView k(*km, kpath, {"length_scale", "joint_offsets", "joint_offsets_deg"});
+    robot.kinematic_mark = km->mark;
+    if (const YamlNode* v = k.find("length_scale"))
+      robot.length_scale = read_number_in(*v, k.path_of("length_scale"), 1e-3, 1e3, "");
+    const YamlEntry* orad = k.entry("joint_offsets");
+    const YamlEntry* odeg = k.entry("joint_offsets_deg");
+    if (orad != nullptr && odeg != nullptr)
+      fail(odeg->key_mark, k.path_of("joint_offsets_deg"), "expected one of 'joint_offsets' or 'joint_offsets_deg', got both");
+    if (const YamlEntry* o = orad != nullptr ? orad : odeg) {
+      const std::string opath = k.path_of(o->key);
+      const auto& items = read_list(o->value, opath, "a list of joint offsets, one per joint (rad or m; _deg: deg or m)");
+      for (std::size_t i = 0; i < items.size(); ++i) {
+        const double bound = odeg ? limits::kMaxAngleDeg : limits::kMaxAngleRad;
+        const double v = read_number_in(items[i], index_path(opath, i), -bound, bound, odeg ? "deg" : "rad");
+        robot.joint_offsets.push_back(odeg ? v * M_PI / 180.0 : v);
+      }
+    }
   }
   return robot;
 }
@@ -512,7 +535,7 @@ bool read_on_robot(Camera& camera, const MapView& map, std::size_t index, const 
     fail(entry->key_mark, rpath,
          "expected the robot's camera to be cameras[0], the camera the controller moves (other cameras on a robot "
          "are not supported yet)");
-  const MapView on(entry->value, rpath, {"name", "link", "pose"});
+  const MapView on(entry->value, rpath, {"name", "link", "pose", "model_pose"});
   const YamlNode& name = on.require("name");
   camera.robot = read_name(name, on.path_of("name"));
   std::vector<std::string> names;
@@ -521,6 +544,9 @@ bool read_on_robot(Camera& camera, const MapView& map, std::size_t index, const 
   // The link is checked against the URDF when the world is built.
   camera.robot_link = read_name(on.require("link"), on.path_of("link"));
   if (const YamlNode* pose = on.find("pose")) camera.bMc = read_pose(*pose, on.path_of("pose"));
+  // The controller's hand-eye calibration: default the true pose.
+  camera.model_bMc = camera.bMc;
+  if (const YamlNode* pose = on.find("model_pose")) camera.model_bMc = read_pose(*pose, on.path_of("model_pose"));
   return true;
 }
 

@@ -1,6 +1,7 @@
 // Sweep files (servosim/scene/sweep.hpp, docs/sweeps.md), read with the
 // scene loader's YAML tree and typed reads: every error names the file, the
 // line, the key and what was expected.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +22,7 @@ namespace {
 using detail::fail;
 using detail::fail_expected;
 using detail::MapView;
+using detail::YamlEntry;
 using detail::YamlNode;
 
 // The most samples one sweep may have (scenes x grid points x draws).
@@ -86,8 +88,8 @@ Varied read_varied(const YamlNode& node, const std::string& path, double low, do
 Sweep build_sweep(const YamlNode& root, const std::string& file) {
   if (root.kind != YamlNode::Kind::Map) fail_expected(root, "", "a sweep: a map with at least 'scenes'");
   const MapView map(root, "",
-                    {"name", "seed", "scenes", "samples", "initial_pose", "gain", "model_errors", "noise_seeds",
-                     "max_iterations"});
+                    {"name", "seed", "scenes", "samples", "params", "initial_pose", "gain", "adaptive_gain",
+                     "model_errors", "noise_seeds", "max_iterations"});
   Sweep sw;
   sw.file = file;
   sw.name = std::filesystem::path(file).stem().string();
@@ -110,49 +112,123 @@ Sweep build_sweep(const YamlNode& root, const std::string& file) {
     random = random || v.random();
     if (v.grid()) grid_points *= static_cast<double>(v.values.size());
   };
+  // axis, angle_deg and translation of a displacement (the map's other keys the caller's).
+  const auto read_displacement = [&](const YamlNode& node, const MapView& m, VariedDisplacement& d) {
+    d.mark = node.mark;
+    if (const YamlNode* axis = m.find("axis")) {
+      if (axis->kind == YamlNode::Kind::Scalar && axis->scalar == "random") {
+        d.random_axis = true;
+        random = true;
+      } else {
+        if (axis->kind != YamlNode::Kind::Sequence)
+          fail_expected(*axis, m.path_of("axis"), "a direction [x, y, z] or 'random'");
+        const Vector3 a = detail::read_vector3_in(*axis, m.path_of("axis"), 1e6, "");
+        if (!(a.norm() > 1e-12)) fail(axis->mark, m.path_of("axis"), "expected a non-zero direction, got [0, 0, 0]");
+        d.axis = a.normalized();
+      }
+    }
+    if (const YamlNode* angle = m.find("angle_deg"))
+      d.angle_deg = read_varied(*angle, m.path_of("angle_deg"), -360.0, 360.0, "deg");
+    count(d.angle_deg);
+    if (const YamlNode* t = m.find("translation")) {
+      const std::string tpath = m.path_of("translation");
+      const auto& xyz = detail::read_list(*t, tpath, "a list [x, y, z] of numbers or distributions");
+      if (xyz.size() != 3) fail(t->mark, tpath, "expected 3 values [x, y, z], got " + std::to_string(xyz.size()));
+      for (int k = 0; k < 3; ++k) {
+        d.translation[k] = read_varied(xyz[static_cast<std::size_t>(k)], detail::index_path(tpath, k), -1e3, 1e3, "m");
+        count(d.translation[k]);
+      }
+    }
+  };
+  if (const YamlNode* n = map.find("params")) {
+    // owner.key: {values: [...]} or one scalar, the owner "controller" or a
+    // sensor's name (checked against each scene when the sweep is set up).
+    if (n->kind != YamlNode::Kind::Map)
+      fail_expected(*n, "params", "a map of plugin parameters, e.g. {controller.combination: {values: [current, mean]}}");
+    for (const detail::YamlEntry& e : n->entries) {
+      const std::string key = "params." + e.key;
+      const std::size_t dot = e.key.find('.');
+      if (dot == std::string::npos || dot == 0 || dot + 1 == e.key.size() || e.key.find('.', dot + 1) != std::string::npos)
+        fail(e.key_mark, key, "expected <owner>.<parameter>, the owner 'controller' or a sensor's name (e.g. "
+                              "controller.combination, p.depth), got '" + e.key + "'");
+      VariedParam p;
+      p.owner = e.key.substr(0, dot);
+      p.key = e.key.substr(dot + 1);
+      p.mark = e.key_mark;
+      for (const VariedParam& q : sw.params)
+        if (q.column() == e.key) fail(e.key_mark, key, "given twice");
+      if (e.value.kind == YamlNode::Kind::Scalar) {
+        p.values.push_back(e.value.scalar);
+        p.marks.push_back(e.value.mark);
+      } else {
+        if (e.value.kind != YamlNode::Kind::Map)
+          fail_expected(e.value, key, "a value or {values: [...]}");
+        const MapView vm(e.value, key, {"values"});
+        const YamlNode& list = vm.require("values");
+        const auto& listed = detail::read_list(list, key + ".values", "a list of the parameter's values");
+        if (listed.empty()) fail(list.mark, key + ".values", "expected at least one value");
+        if (static_cast<long>(listed.size()) > kMaxGridValues)
+          fail(list.mark, key + ".values", "expected at most " + std::to_string(kMaxGridValues) + " values");
+        for (std::size_t i = 0; i < listed.size(); ++i) {
+          const std::string ipath = detail::index_path(key + ".values", i);
+          if (listed[i].kind != YamlNode::Kind::Scalar) fail_expected(listed[i], ipath, "a scalar value");
+          // The value is written in results.csv's column: no separator in it.
+          if (listed[i].scalar.empty() || listed[i].scalar.find_first_of(",\"\n\r") != std::string::npos)
+            fail(listed[i].mark, ipath, "expected a value without commas, quotes or line breaks, got '" +
+                                           listed[i].scalar + "'");
+          for (const std::string& earlier : p.values)
+            if (earlier == listed[i].scalar) fail(listed[i].mark, ipath, "'" + earlier + "' is listed twice");
+          p.values.push_back(listed[i].scalar);
+          p.marks.push_back(listed[i].mark);
+        }
+      }
+      grid_points *= static_cast<double>(p.values.size());
+      sw.params.push_back(std::move(p));
+    }
+  }
   if (const YamlNode* n = map.find("initial_pose")) {
     auto& ip = sw.initial_pose;
     ip.given = true;
-    ip.mark = n->mark;
     const MapView pose(*n, "initial_pose", {"about", "axis", "angle_deg", "translation"});
     if (const YamlNode* about = pose.find("about")) {
       const std::string a = detail::read_string(*about, "initial_pose.about");
       if (a != "camera" && a != "target") fail_expected(*about, "initial_pose.about", "camera or target");
       ip.about_target = a == "target";
     }
-    if (const YamlNode* axis = pose.find("axis")) {
-      if (axis->kind == YamlNode::Kind::Scalar && axis->scalar == "random") {
-        ip.random_axis = true;
-        random = true;
-      } else {
-        if (axis->kind != YamlNode::Kind::Sequence)
-          fail_expected(*axis, "initial_pose.axis", "a direction [x, y, z] or 'random'");
-        const Vector3 a = detail::read_vector3_in(*axis, "initial_pose.axis", 1e6, "");
-        if (!(a.norm() > 1e-12)) fail(axis->mark, "initial_pose.axis", "expected a non-zero direction, got [0, 0, 0]");
-        ip.axis = a.normalized();
-      }
-    }
-    ip.angle_deg = Varied{};
-    if (const YamlNode* angle = pose.find("angle_deg"))
-      ip.angle_deg = read_varied(*angle, "initial_pose.angle_deg", -360.0, 360.0, "deg");
-    count(ip.angle_deg);
-    if (const YamlNode* t = pose.find("translation")) {
-      const auto& xyz = detail::read_list(*t, "initial_pose.translation", "a list [x, y, z] of numbers or distributions");
-      if (xyz.size() != 3)
-        fail(t->mark, "initial_pose.translation", "expected 3 values [x, y, z], got " + std::to_string(xyz.size()));
-      for (int k = 0; k < 3; ++k) {
-        ip.translation[k] = read_varied(xyz[static_cast<std::size_t>(k)], detail::index_path("initial_pose.translation", k),
-                                        -1e3, 1e3, "m");
-        count(ip.translation[k]);
-      }
-    }
+    read_displacement(*n, pose, ip);
   }
-  if (const YamlNode* n = map.find("gain")) {
-    sw.gain = read_varied(*n, "gain", 0.0, 1e6, "");
+  const YamlEntry* constant_gain = map.entry("gain");
+  const YamlEntry* adaptive = map.entry("adaptive_gain");
+  if (constant_gain != nullptr && adaptive != nullptr)
+    fail(adaptive->key_mark, "adaptive_gain", "expected one of 'gain' or 'adaptive_gain', got both");
+  if (constant_gain != nullptr) {
+    sw.gain = read_varied(constant_gain->value, "gain", 0.0, 1e6, "");
     count(*sw.gain);
   }
+  if (adaptive != nullptr) {
+    const MapView a(adaptive->value, "adaptive_gain", {"l0", "linf", "slope0"});
+    VariedAdaptiveGain g;
+    g.mark = adaptive->value.mark;
+    g.l0 = read_varied(a.require("l0"), "adaptive_gain.l0", 0.0, 1e6, "");
+    g.linf = read_varied(a.require("linf"), "adaptive_gain.linf", 0.0, 1e6, "");
+    g.slope0 = read_varied(a.require("slope0"), "adaptive_gain.slope0", 0.0, 1e9, "");
+    // lambda(0) = l0 > lambda(inf) = linf, as the scene's adaptive gain (every draw checked when it is drawn).
+    const auto largest = [](const Varied& v) {
+      return v.grid() ? *std::max_element(v.values.begin(), v.values.end()) : v.high;
+    };
+    const auto least = [](const Varied& v) {
+      return v.grid() ? *std::min_element(v.values.begin(), v.values.end()) : v.low;
+    };
+    if (!(least(g.l0) > largest(g.linf)))
+      fail(adaptive->value.mark, "adaptive_gain",
+           "expected every l0 above every linf (the gain falls from l0 at |e| = 0 to linf), got l0 from " +
+               detail::format_bound(least(g.l0)) + " and linf up to " + detail::format_bound(largest(g.linf)));
+    for (const Varied* v : {&g.l0, &g.linf, &g.slope0}) count(*v);
+    sw.adaptive_gain = g;
+  }
   if (const YamlNode* n = map.find("model_errors")) {
-    const MapView errors(*n, "model_errors", {"focal_scale", "principal_offset_px"});
+    const MapView errors(*n, "model_errors",
+                         {"focal_scale", "principal_offset_px", "hand_eye", "link_length_scale", "joint_offset_deg"});
     if (const YamlNode* f = errors.find("focal_scale")) {
       sw.focal_scale = read_varied(*f, "model_errors.focal_scale", 1e-3, 1e3, "");
       count(*sw.focal_scale);
@@ -160,6 +236,20 @@ Sweep build_sweep(const YamlNode& root, const std::string& file) {
     if (const YamlNode* c = errors.find("principal_offset_px")) {
       sw.principal_offset_px = read_varied(*c, "model_errors.principal_offset_px", -1e5, 1e5, "px");
       count(*sw.principal_offset_px);
+    }
+    if (const YamlNode* h = errors.find("hand_eye")) {
+      const MapView he(*h, "model_errors.hand_eye", {"axis", "angle_deg", "translation"});
+      VariedDisplacement d;
+      read_displacement(*h, he, d);
+      sw.hand_eye = d;
+    }
+    if (const YamlNode* l = errors.find("link_length_scale")) {
+      sw.link_length_scale = read_varied(*l, "model_errors.link_length_scale", 1e-3, 1e3, "");
+      count(*sw.link_length_scale);
+    }
+    if (const YamlNode* j = errors.find("joint_offset_deg")) {
+      sw.joint_offset_deg = read_varied(*j, "model_errors.joint_offset_deg", -360.0, 360.0, "deg");
+      count(*sw.joint_offset_deg);
     }
   }
   if (const YamlNode* n = map.find("noise_seeds")) sw.noise_seeds = detail::read_bool(*n, "noise_seeds");

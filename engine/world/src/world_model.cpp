@@ -55,14 +55,82 @@ std::shared_ptr<const MeshData> read_mesh(const std::string& file, const Vector3
   return mesh;
 }
 
+// A q within the joint limits that puts frame f (lMf on `link`) at wMf, by
+// damped least squares from `first_seed`, then from deterministic seeds
+// spread inside the limits (the iteration converges from some postures only).
+std::optional<robot::VectorX> solve_posture(const robot::RobotModel& model, const Pose& wMb, int link, const Pose& lMf,
+                                            const Pose& wMf, const robot::VectorX& first_seed) {
+  const int n = model.dof();
+  const robot::VectorX lower = model.lower_limits(), upper = model.upper_limits();
+  const Pose bMf = wMb.inverse(Eigen::Isometry) * wMf;
+  std::vector<robot::VectorX> seeds{first_seed};
+  for (int k = 1; k <= 32; ++k) {
+    robot::VectorX seed(n);
+    for (int i = 0; i < n; ++i) {
+      const double lo = std::isfinite(lower(i)) ? lower(i) : -M_PI, hi = std::isfinite(upper(i)) ? upper(i) : M_PI;
+      seed(i) = lo + (hi - lo) * (0.5 + 0.35 * std::sin(1.7 * k + 2.3 * i));
+    }
+    seeds.push_back(seed);
+  }
+  for (const auto& seed : seeds)
+    if (auto q = model.inverse_kinematics(bMf, link, lMf, seed, 1e-10)) return q;
+  return std::nullopt;
+}
+
 }  // namespace
 
-WorldModel WorldModel::with_initial_poses(const scene::Scene& scene) const {
+void WorldModel::set_controller_model(RobotSpec& r, const scene::Robot& spec, std::size_t index) const {
+  const int n = r.model->dof();
+  if (!spec.joint_offsets.empty() && static_cast<int>(spec.joint_offsets.size()) != n)
+    throw scene::SceneError(spec.kinematic_mark, "robots[" + std::to_string(index) + "].kinematic_model.joint_offsets",
+                            "expected " + std::to_string(n) + " joint offsets (robot '" + spec.name + "' has " +
+                                std::to_string(n) + " joints), got " + std::to_string(spec.joint_offsets.size()));
+  r.joint_offsets = spec.joint_offsets.empty() ? robot::VectorX::Zero(n)
+                                               : robot::VectorX(Eigen::Map<const robot::VectorX>(spec.joint_offsets.data(), n));
+  r.kinematic_error = spec.has_kinematic_error();
+  if (spec.length_scale == 1.0) {
+    r.controller_model = r.model;
+  } else {  // the links' lengths: every joint origin's translation scaled
+    std::vector<robot::Joint> joints = r.model->joints();
+    for (robot::Joint& j : joints) j.pMj.translation() *= spec.length_scale;
+    r.controller_model = std::make_shared<const robot::RobotModel>(r.model->name(), r.model->links(), std::move(joints));
+  }
+}
+
+void WorldModel::place_links(int robot) {
+  const RobotSpec& r = robots_[static_cast<std::size_t>(robot)];
+  const std::vector<Pose> bMl = r.model->link_poses(r.q_initial);
+  for (std::size_t l = 0; l < bMl.size(); ++l)
+    frames_[static_cast<std::size_t>(r.first_link_frame) + l].wMf_initial = r.wMb * bMl[l];
+}
+
+WorldModel WorldModel::variant(const scene::Scene& scene) const {
   WorldModel out = *this;
+  for (RobotSpec& r : out.robots_)
+    for (std::size_t i = 0; i < scene.robots.size(); ++i)
+      if (scene.robots[i].name == r.name) out.set_controller_model(r, scene.robots[i], i);
   for (FrameSpec& f : out.frames_) {
-    if (f.kind == FrameSpec::Kind::Camera && !f.own_desired) {  // not on a robot's link
-      for (const auto& c : scene.cameras)
-        if (c.name == f.name) f.wMf_initial = c.wMc_initial;
+    if (f.kind == FrameSpec::Kind::Camera) {
+      const scene::Camera* c = scene.find_camera(f.name);
+      if (c == nullptr) continue;
+      if (!f.own_desired) {  // not on a robot's link
+        f.wMf_initial = c->wMc_initial;
+        continue;
+      }
+      f.model_bMf = c->model_bMc;
+      if (!c->initial_given || c->wMc_initial.matrix() == f.wMf_requested.matrix()) continue;
+      // A new start for the camera in the hand: its arm's q_initial solved
+      // again, from the posture it ends in.
+      const FrameSpec& link = out.frames_[static_cast<std::size_t>(f.carrier)];
+      RobotSpec& r = out.robots_[static_cast<std::size_t>(link.robot)];
+      const auto q = solve_posture(*r.model, r.wMb, link.link, f.bMf, c->wMc_initial, r.q_desired);
+      if (!q)
+        throw Unreachable("robot '" + r.name + "' cannot put camera '" + c->name +
+                          "' at this initial pose within its joint limits (inverse kinematics found no solution)");
+      r.q_initial = *q;
+      out.place_links(link.robot);
+      f.wMf_requested = c->wMc_initial;
+      f.wMf_initial = out.frames_[static_cast<std::size_t>(f.carrier)].wMf_initial * f.bMf;
     } else if (f.kind == FrameSpec::Kind::Frame) {  // carriers come first
       f.wMf_initial = out.frames_[static_cast<std::size_t>(f.carrier)].wMf_initial * f.bMf;
     }
@@ -97,7 +165,9 @@ WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.p
     if (!c.robot.empty()) {  // eye-in-hand: carried by its link, the desired pose the scene's
       f.carrier = frame_index(c.robot + "." + c.robot_link);
       f.bMf = c.bMc;
+      f.model_bMf = c.model_bMc;
       f.own_desired = true;
+      f.wMf_requested = c.wMc_initial;
       f.wMf_initial = frames_[static_cast<std::size_t>(f.carrier)].wMf_initial * f.bMf;
       if (!c.relative_to.empty()) {
         f.desired_relative_to = frame_index(c.relative_to);
@@ -107,7 +177,7 @@ WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.p
     } else if (!c.mount.empty()) {
       f.carrier = frame_index(c.mount);  // bodies and earlier cameras are in place
       if (f.carrier < 0) throw std::invalid_argument("camera '" + c.name + "': unknown mount '" + c.mount + "'");
-      f.bMf = c.bMc;
+      f.bMf = f.model_bMf = c.bMc;
     } else if (!c.relative_to.empty()) {
       f.desired_relative_to = frame_index(c.relative_to);
       if (f.desired_relative_to < 0)
@@ -126,7 +196,7 @@ WorldModel::WorldModel(const scene::Scene& scene) : physics_step_(scene.timing.p
     if (f.carrier < 0)
       throw scene::SceneError(fr.mount_mark, "frames[" + std::to_string(fi) + "].mount.body",
                               "'" + fr.mount + "' names no link of its robot (a frame's mount)");
-    f.bMf = fr.bMf;
+    f.bMf = f.model_bMf = fr.bMf;
     const FrameSpec& c = frames_[static_cast<std::size_t>(f.carrier)];
     f.wMf_initial = c.wMf_initial * f.bMf;
     f.wMf_desired = c.wMf_desired * f.bMf;
@@ -156,6 +226,7 @@ void WorldModel::add_robot(const scene::Scene& scene, std::size_t index) {
   r.model = std::make_shared<const robot::RobotModel>(robot::load_urdf(spec.urdf_file, {spec.urdf_mark}));
   r.wMb = spec.wMb;
   r.actuation = spec.actuation;
+  set_controller_model(r, spec, index);
   const robot::RobotModel& model = *r.model;
   const robot::VectorX lower = model.lower_limits(), upper = model.upper_limits();
   const int n = model.dof();
@@ -207,23 +278,8 @@ void WorldModel::add_robot(const scene::Scene& scene, std::size_t index) {
                                     std::to_string(lower(i)) + ", " + std::to_string(upper(i)) + "], got " +
                                     std::to_string(r.q_initial(i)));
   }
-  // The camera's pose in the base for a world pose of it.
-  const auto in_base = [&](const Pose& wMc) { return Pose(r.wMb.inverse(Eigen::Isometry) * wMc); };
-  const auto solve = [&](const Pose& wMc, const robot::VectorX& first_seed) -> std::optional<robot::VectorX> {
-    // Deterministic seeds: the given one, then points spread inside the limits
-    // (the damped least squares converge to the pose from some postures only).
-    std::vector<robot::VectorX> seeds{first_seed};
-    for (int k = 1; k <= 32; ++k) {
-      robot::VectorX seed(n);
-      for (int i = 0; i < n; ++i) {
-        const double lo = std::isfinite(lower(i)) ? lower(i) : -M_PI, hi = std::isfinite(upper(i)) ? upper(i) : M_PI;
-        seed(i) = lo + (hi - lo) * (0.5 + 0.35 * std::sin(1.7 * k + 2.3 * i));
-      }
-      seeds.push_back(seed);
-    }
-    for (const auto& seed : seeds)
-      if (auto q = model.inverse_kinematics(in_base(wMc), camera_link, lMf, seed, 1e-10)) return q;
-    return std::nullopt;
+  const auto solve = [&](const Pose& wMc, const robot::VectorX& first_seed) {
+    return solve_posture(model, r.wMb, camera_link, lMf, wMc, first_seed);
   };
   // The desired configuration first (from seeds spread over the joint
   // ranges), then the initial one from it: the arm starts in the posture it

@@ -48,8 +48,11 @@ class Model {
   Model(scene::Scene scene, const loader::PluginRegistry& registry);
   // A model of a variant of base's scene (a sweep's sample): `varied` is
   // base.scene() with other run-time values only — the cameras' initial
-  // poses, their model intrinsics, the gain, the seed, the stop rules — and
-  // shares base's meshes and plugins (nothing is read or opened again).
+  // poses (an arm's q_initial solved again: world::Unreachable when it
+  // cannot), their model intrinsics and hand-eye poses, the arms' kinematic
+  // models, the plugins' parameters (validated again where they differ:
+  // SetupError), the gain, the seed, the stop rules — and shares base's
+  // meshes and plugins (nothing is read or opened again).
   Model(const Model& base, scene::Scene varied);
 
   const scene::Scene& scene() const { return scene_; }

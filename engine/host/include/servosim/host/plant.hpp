@@ -30,6 +30,12 @@ class Plant {
   // J (6 x dof): the twist of the control frame, expressed in it, produced by
   // a unit command in each degree of freedom, now.
   virtual Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian() const = 0;
+  // The controller's model of J (scene: a robot's kinematic_model, a hand-eye
+  // camera's model_pose): what the task Jacobian J_s = L cVn nJn(q) [6.5] and
+  // the resolution of a twist into a command are built on. J itself when
+  // the model is exact (has_model_error() false).
+  virtual Eigen::Matrix<double, 6, Eigen::Dynamic> model_jacobian() const { return jacobian(); }
+  virtual bool has_model_error() const { return false; }
   // The same for any world frame: its twist, in it, per unit command; zero
   // columns for a frame the plant does not move (a fixed camera, a body).
   virtual Eigen::Matrix<double, 6, Eigen::Dynamic> frame_jacobian(int frame) const = 0;
@@ -129,6 +135,10 @@ class ArmPlant final : public Plant {
   int dof() const override;
   int control_frame() const override { return frame_; }
   Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian() const override;
+  // J-hat = cVn-hat nJn-hat(q + offsets): the controller's kinematic model
+  // at the joints as it reads them, through its hand-eye pose.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> model_jacobian() const override;
+  bool has_model_error() const override { return model_error_; }
   Eigen::Matrix<double, 6, Eigen::Dynamic> frame_jacobian(int frame) const override;
   bool moves_rigidly_with_control(int frame) const override;
   bool moves(int frame) const override { return link_of(frame) >= 0; }
@@ -159,6 +169,8 @@ class ArmPlant final : public Plant {
   int frame_;
   int link_ = -1;
   Pose lMc_ = Pose::Identity();
+  Pose model_lMc_ = Pose::Identity();  // the mounts' model poses (model_bMf)
+  bool model_error_ = false;
   int joints_at_limit_ = 0;
 };
 

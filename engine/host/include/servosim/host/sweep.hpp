@@ -20,15 +20,23 @@
 
 namespace servosim::host {
 
-// One sample's varied values (NaN where the sweep does not vary it).
+// One sample's varied values (their defaults where the sweep does not vary them).
 struct SweepSample {
   std::size_t index = 0;  // in the whole sweep: scene * draws_per_scene + draw
   std::size_t scene = 0;  // into Sweep::scenes
   std::size_t draw = 0;   // grid point * samples + random draw: the same values on every scene
+  std::vector<std::size_t> params;  // per Sweep::params: the index of its value
   double angle_deg = 0.0;
   Vector3 axis = Vector3::UnitZ();
   Vector3 translation = Vector3::Zero();
-  double gain = 0.0, focal_scale = 1.0, principal_offset_px = 0.0;
+  double gain = 0.0;
+  double gain_l0 = 0.0, gain_linf = 0.0, gain_slope0 = 0.0;  // adaptive_gain
+  double focal_scale = 1.0, principal_offset_px = 0.0;
+  double hand_eye_angle_deg = 0.0;
+  Vector3 hand_eye_axis = Vector3::UnitZ();
+  Vector3 hand_eye_translation = Vector3::Zero();
+  double link_length_scale = 1.0;
+  std::vector<double> joint_offset_deg;  // per joint of the controlled arm (joint_offset_deg varied)
   std::uint64_t seed = 0;  // the scene seed of the run
 };
 
@@ -36,14 +44,18 @@ class SweepRunner {
  public:
   // Loads every base scene and builds its Model (SceneError, SetupError in
   // the scenes' words); refuses, at the sweep file's key, a variation a
-  // scene cannot take (an initial pose for a camera that rides a robot).
+  // scene cannot take (an initial pose for a fixed camera, a hand-eye error
+  // without an arm, a parameter its plugin does not declare or a value it
+  // refuses).
   SweepRunner(scene::Sweep sweep, const std::vector<std::string>& plugin_dirs = {});
   ~SweepRunner();
 
   const scene::Sweep& sweep() const { return sweep_; }
   std::size_t size() const;             // samples in the whole sweep
   std::size_t draws_per_scene() const;  // grid points x samples
-  // results.csv's varied columns, in order ("angle_deg", "axis_x", ...).
+  // results.csv's parameter columns ("controller.combination", ...) and
+  // varied columns ("angle_deg", "axis_x", ...), in order.
+  const std::vector<std::string>& param_columns() const { return param_columns_; }
   const std::vector<std::string>& varied_columns() const { return columns_; }
 
   SweepSample sample(std::size_t index) const;
@@ -51,7 +63,9 @@ class SweepRunner {
   scene::Scene scene_of(const SweepSample& sample) const;
   // Runs one sample to its stop (thread-safe: each call its own run). When
   // *interrupt becomes non-zero the run stops at its next iteration, outcome
-  // "interrupted".
+  // "interrupted". A start the arm cannot reach is outcome "unreachable"; a
+  // variant a plugin refuses, "setup_error"; a run that stops unconverged
+  // with a joint held at its limit, "joint_limit".
   output::SweepRow run(std::size_t index, const std::atomic<int>* interrupt = nullptr) const;
 
  private:
@@ -60,7 +74,9 @@ class SweepRunner {
   scene::Sweep sweep_;
   std::vector<std::shared_ptr<const Model>> models_;  // per base scene
   std::vector<Vector3> rotation_centre_;               // per base scene: about's point, desired camera frame
-  std::vector<std::string> columns_;
+  std::vector<int> robot_;                              // per base scene: the arm the controller moves, or -1
+  std::vector<bool> revolute_;                          // the controlled arm's joints: revolute (joint offsets)
+  std::vector<std::string> param_columns_, columns_;
 };
 
 // Runs `indices` on `workers` threads (0: every core), the rows in the

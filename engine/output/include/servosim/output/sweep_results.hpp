@@ -22,6 +22,7 @@ inline constexpr const char* summary = "summary.json";
 struct SweepRow {
   std::size_t sample = 0;
   std::string scene;            // the base scene's name (the control law compared)
+  std::vector<std::string> params;  // the varied plugin parameters' values, SweepTable::param_columns' order
   std::vector<double> varied;   // the sweep's varied values, SweepTable::varied_columns' order
   std::uint64_t seed = 0;       // the run's scene seed
   std::string outcome;          // the run's stop reason: converged, local_minimum, feature_lost, ...
@@ -38,11 +39,18 @@ struct SweepRow {
 };
 
 struct SweepTable {
+  std::vector<std::string> param_columns;  // "<owner>.<key>": text columns, always with a dot
   std::vector<std::string> varied_columns;
   std::vector<SweepRow> rows;  // in sample order
 };
 
-// results.csv: sample, scene, the varied columns, seed, outcome, iterations,
+// The law a row ran: its scene's name, followed by its plugin parameters'
+// values when some vary ("square_ibvs [combination=mean, depth=desired]";
+// the parameter's key alone unless two owners share it). The summary and
+// the plots compare these.
+std::string law_of(const SweepTable& table, const SweepRow& row);
+
+// results.csv: sample, scene, the parameter columns, the varied columns, seed, outcome, iterations,
 // final errors, path lengths, peak speeds, the stability product's least
 // eigenvalue at the start and over the run; one row per sample.
 std::string format_results_csv(const SweepTable& table);

@@ -92,6 +92,16 @@ struct Robot {
   Actuation actuation = Actuation::Dynamic;
   std::vector<double> q_initial;  // rad or m; empty: solved for cameras[0]'s initial pose, or zeros
   SourceMark q_mark;
+  // The controller's model of the arm's kinematics (`kinematic_model`), which
+  // resolves the commanded twist into joint velocities and gives the task
+  // Jacobian J_s = L cVn nJn(q) [6.5]: the URDF's joint origins' translations
+  // times length_scale (the link lengths), and the joints read off by
+  // joint_offsets (q + offsets; rad or m; empty: none). The world moves by the
+  // URDF's true kinematics.
+  double length_scale = 1.0;
+  std::vector<double> joint_offsets;
+  SourceMark kinematic_mark;
+  bool has_kinematic_error() const;
   SourceMark mark;
 };
 
@@ -115,6 +125,9 @@ struct Camera {
   // the camera's pose in it (bMc). Its desired pose is the scene's; its
   // initial pose, when given, is the one the arm's initial q is solved for.
   std::string robot, robot_link;
+  // The controller's model of bMc on the robot's link (hand-eye calibration,
+  // cVn of [6.5]-[6.6]): `robot.model_pose`, default bMc.
+  Pose model_bMc = Pose::Identity();
   // cameras[0] fixed by a mount, observing `relative_to`, a robot's link
   // (eye-to-hand [6.9]-[6.11]): the desired and initial poses of that link's
   // frame in the camera (cMo); the arm's q is solved for them.

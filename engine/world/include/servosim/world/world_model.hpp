@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,11 @@ struct MeshData {
   std::vector<Vector3> vertices;  // 3 per triangle
 };
 
+// A sample's initial pose that its robot cannot reach within its joint limits.
+struct Unreachable : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class WorldModel {
  public:
   // Frames, in this order: the bodies, the robots' links ("<robot>.<link>"),
@@ -29,12 +35,14 @@ class WorldModel {
   // mount or relative_to that names no earlier frame.
   explicit WorldModel(const scene::Scene& scene);
 
-  // This model with the free and mounted cameras' initial poses taken from
-  // `scene` (this model's scene with other initial poses: a sweep's
-  // sample), and the frames they carry moved with them; meshes and robots
-  // shared, nothing read again. Cameras on a robot keep theirs (their arm's
-  // q_initial places them).
-  WorldModel with_initial_poses(const scene::Scene& scene) const;
+  // This model with the run-time values of `scene` (this model's scene as a
+  // sweep's sample varies it): the free and mounted cameras' initial poses
+  // and the frames they carry; a camera on a robot at a new initial pose, its
+  // arm's q_initial solved again (inverse kinematics from q_desired; throws
+  // Unreachable when no q within the limits reaches it); the controller's
+  // kinematic and hand-eye models. Meshes and URDF models shared, nothing
+  // read again.
+  WorldModel variant(const scene::Scene& scene) const;
 
   struct FrameSpec {
     std::string name;
@@ -47,10 +55,12 @@ class WorldModel {
     std::shared_ptr<const MeshData> mesh;        // bodies with a mesh shape
     int carrier = -1;                            // mounted: the carrier's index (always earlier)
     Pose bMf = Pose::Identity();
+    Pose model_bMf = Pose::Identity();           // the controller's model of bMf (a camera's hand-eye pose; = bMf)
     int desired_relative_to = -1;                // a camera's desired pose kept relative to this body
     Pose oMf_desired = Pose::Identity();
     int robot = -1, link = -1;  // a robot's link: its robot and link index
     bool own_desired = false;   // a camera on a robot: its desired pose is the scene's, not the carrier's
+    Pose wMf_requested = Pose::Identity();  // a camera on a robot: the scene's initial pose (its arm's q_initial solved for it)
   };
 
   // A robot of the scene: its model (read once from its URDF), its base in
@@ -60,6 +70,11 @@ class WorldModel {
   struct RobotSpec {
     std::string name;
     std::shared_ptr<const robot::RobotModel> model;
+    // The controller's model of it (scene::Robot::kinematic_model): the
+    // model itself, or a copy with its links scaled; its joints read q + joint_offsets.
+    std::shared_ptr<const robot::RobotModel> controller_model;
+    robot::VectorX joint_offsets;  // dof() values
+    bool kinematic_error = false;  // controller_model or joint_offsets differ from the truth
     Pose wMb = Pose::Identity();
     robot::VectorX q_initial, q_desired;
     int first_link_frame = -1;  // the frames of its links, in link order
@@ -75,6 +90,9 @@ class WorldModel {
 
  private:
   void add_robot(const scene::Scene& scene, std::size_t index);
+  void set_controller_model(RobotSpec& r, const scene::Robot& spec, std::size_t index) const;
+  // Link frames (and what they carry) at robot r's q_initial.
+  void place_links(int robot);
 
   std::vector<FrameSpec> frames_;
   std::vector<RobotSpec> robots_;
