@@ -32,26 +32,30 @@ std::uint64_t env_number(const char* name, std::uint64_t fallback) {
   return value != nullptr && *value != '\0' ? std::strtoull(value, nullptr, 10) : fallback;
 }
 
-TEST(SceneLoaderFuzz, EveryVariantGivesASceneOrAMarkedSceneError) {
-  const std::vector<SeedScene> seeds = load_seed_scenes(SERVOSIM_SOURCE_DIR);
-  const std::uint64_t seed = env_number("SERVOSIM_FUZZ_SEED", 20240611) + 1;
-  const std::size_t count = env_number("SERVOSIM_FUZZ_LOADER_VARIANTS", 1000);
-  const bool keep_going = env_number("SERVOSIM_FUZZ_KEEP_GOING", 0) != 0;
-  const fs::path root = fs::temp_directory_path() /
-                        ("servosim_loader_fuzz_" + std::to_string(::getpid()) + "_" +
-                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+struct Counts {
   int loaded = 0, refused = 0;
+};
+
+// Variants 0..count-1 of `seeds`, each written to a directory and given to
+// `load` (the file to load): it loads or throws a SceneError with a line, a
+// column and our words; anything else fails the test.
+template <typename Load>
+Counts run_variants(const std::vector<SeedScene>& seeds, std::uint64_t seed, std::size_t count, const std::string& name,
+                    bool keep_going, Load load) {
+  const fs::path root = fs::temp_directory_path() /
+                        ("servosim_" + name + "_fuzz_" + std::to_string(::getpid()) + "_" +
+                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  Counts counts;
   for (std::size_t i = 0; i < count; ++i) {
     const Variant v = make_variant(seeds, seed, i);
     const fs::path dir = root / ("v" + std::to_string(i));
     write_variant(v, dir);
-    const std::string file = (dir / v.scene).string();
-    SCOPED_TRACE(v.description + "\n--- scene:\n" + excerpt(v.files.at(v.scene)));
+    SCOPED_TRACE(v.description + "\n--- " + name + ":\n" + excerpt(v.files.at(v.scene)));
     try {
-      scene::load_scene(file);
-      ++loaded;
+      load((dir / v.scene).string());
+      ++counts.loaded;
     } catch (const scene::SceneError& e) {
-      ++refused;
+      ++counts.refused;
       for (const std::string& p : scene_error_problems(e.what(), e.mark().line, e.mark().column))
         ADD_FAILURE() << p << "\n" << excerpt(e.what(), 1000);
     } catch (const std::exception& e) {
@@ -65,8 +69,18 @@ TEST(SceneLoaderFuzz, EveryVariantGivesASceneOrAMarkedSceneError) {
   }
   std::error_code ec;
   fs::remove_all(root, ec);
-  std::cout << "variants: " << count << ", loaded: " << loaded << ", refused: " << refused << "\n";
-  EXPECT_GT(refused, static_cast<int>(count / 2));
+  std::cout << name << " variants: " << count << ", loaded: " << counts.loaded << ", refused: " << counts.refused << "\n";
+  return counts;
+}
+
+TEST(SceneLoaderFuzz, EveryVariantGivesASceneOrAMarkedSceneError) {
+  const std::vector<SeedScene> seeds = load_seed_scenes(SERVOSIM_SOURCE_DIR);
+  const std::uint64_t seed = env_number("SERVOSIM_FUZZ_SEED", 20240611) + 1;
+  const std::size_t count = env_number("SERVOSIM_FUZZ_LOADER_VARIANTS", 1000);
+  const bool keep_going = env_number("SERVOSIM_FUZZ_KEEP_GOING", 0) != 0;
+  const Counts c = run_variants(seeds, seed, count, "scene", keep_going,
+                                [](const std::string& file) { scene::load_scene(file); });
+  EXPECT_GT(c.refused, static_cast<int>(count / 2));
 }
 
 // The same for sweep files: the shipped sweeps (scenes/sweeps/) mutated, the
@@ -87,36 +101,11 @@ TEST(SweepLoaderFuzz, EveryVariantGivesASweepOrAMarkedSceneError) {
   }
   const std::uint64_t seed = env_number("SERVOSIM_FUZZ_SEED", 20240611) + 2;
   const std::size_t count = env_number("SERVOSIM_FUZZ_LOADER_VARIANTS", 1000) / 2;
-  const fs::path root = fs::temp_directory_path() /
-                        ("servosim_sweep_fuzz_" + std::to_string(::getpid()) + "_" +
-                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-  int loaded = 0, refused = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    const Variant v = make_variant(seeds, seed, i);
-    const fs::path dir = root / ("v" + std::to_string(i));
-    write_variant(v, dir);
-    SCOPED_TRACE(v.description + "\n--- sweep:\n" + excerpt(v.files.at(v.scene)));
-    try {
-      scene::load_sweep((dir / v.scene).string());
-      ++loaded;
-    } catch (const scene::SceneError& e) {
-      ++refused;
-      for (const std::string& p : scene_error_problems(e.what(), e.mark().line, e.mark().column))
-        ADD_FAILURE() << p << "\n" << excerpt(e.what(), 1000);
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "threw " << typeid(e).name() << ": " << excerpt(e.what(), 500);
-    } catch (...) {
-      ADD_FAILURE() << "threw something that is not a std::exception";
-    }
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-    if (::testing::Test::HasFailure()) break;
-  }
-  std::error_code ec;
-  fs::remove_all(root, ec);
-  std::cout << "sweep variants: " << count << ", loaded: " << loaded << ", refused: " << refused << "\n";
-  EXPECT_GT(refused, static_cast<int>(count / 4));
-  EXPECT_GT(loaded, 0);
+  const bool keep_going = env_number("SERVOSIM_FUZZ_KEEP_GOING", 0) != 0;
+  const Counts c = run_variants(seeds, seed, count, "sweep", keep_going,
+                                [](const std::string& file) { scene::load_sweep(file); });
+  EXPECT_GT(c.refused, static_cast<int>(count / 4));
+  EXPECT_GT(c.loaded, 0);
 }
 
 }  // namespace

@@ -394,6 +394,20 @@ controller: {plugin: regulator, gain: 0.5}
     return text;
   };
   ASSERT_NO_THROW(host::make_model(scene::load_scene_from_string(base, file)));
+  // The controller's models of the arm, read as written (offsets in rad).
+  const scene::Scene with_models = scene::load_scene_from_string(
+      edited({{"actuation: kinematic", "actuation: kinematic\n    kinematic_model: {length_scale: 1.1, joint_offsets_deg: [1, 0, 0, 0, 0, -2]}"},
+              {"pose: {rpy_deg: [0, 0, 180]}}", "pose: {rpy_deg: [0, 0, 180]}, model_pose: {translation: [0, 0.01, 0]}}"}}),
+      file);
+  EXPECT_EQ(with_models.robots[0].length_scale, 1.1);
+  EXPECT_EQ(with_models.robots[0].joint_offsets, (std::vector<double>{M_PI / 180.0, 0, 0, 0, 0, -2.0 * M_PI / 180.0}));
+  EXPECT_TRUE(with_models.robots[0].has_kinematic_error());
+  EXPECT_TRUE(with_models.cameras[0].model_bMc.translation().isApprox(Vector3(0, 0.01, 0), 1e-15));
+  EXPECT_EQ(with_models.cameras[0].model_bMc.linear(), Matrix3::Identity()) << "a whole pose, not one relative to `pose`";
+  EXPECT_FALSE(scene::load_scene_from_string(base, file).robots[0].has_kinematic_error());
+  EXPECT_EQ(scene::load_scene_from_string(base, file).cameras[0].model_bMc.matrix(),
+            scene::load_scene_from_string(base, file).cameras[0].bMc.matrix())
+      << "model_pose defaults to the true pose";
   // q_initial alone: accepted, the camera's initial pose follows from it.
   EXPECT_NO_THROW(host::make_model(scene::load_scene_from_string(
       edited({{"actuation: kinematic", "actuation: kinematic\n    q_initial: [0, 0, 0, 0, 0, 0]"}}), file)));
@@ -422,6 +436,15 @@ controller: {plugin: regulator, gain: 0.5}
        ":17:18: cameras[0].initial", "expected either the camera's initial pose or the q_initial of robot 'arm'"},
       {edited({{"urdf: ../../../assets/robots/servosim_arm6.urdf", "urdf: nowhere.urdf"}}), ":3:11: robots[0].urdf",
        "no robot description (URDF) 'nowhere.urdf'"},
+      {edited({{kAfterActuation, "actuation: kinematic\n    kinematic_model: {joint_offsets_deg: [1, 2]}"}}),
+       ":5:22: robots[0].kinematic_model.joint_offsets", "expected 6 joint offsets (robot 'arm' has 6 joints), got 2"},
+      {edited({{kAfterActuation, "actuation: kinematic\n    kinematic_model: {length_scale: 0}"}}),
+       ":5:37: robots[0].kinematic_model.length_scale", "expected a number in [0.001, 1e3], got '0'"},
+      {edited({{kAfterActuation,
+                "actuation: kinematic\n    kinematic_model: {joint_offsets: [0, 0, 0, 0, 0, 0], joint_offsets_deg: [0]}"}}),
+       ":5:58: robots[0].kinematic_model.joint_offsets_deg", "expected one of 'joint_offsets' or 'joint_offsets_deg'"},
+      {edited({{"pose: {rpy_deg: [0, 0, 180]}}", "pose: {rpy_deg: [0, 0, 180]}, model_pose: {rpy: [0, 0, 3]}}"}}),
+       ":14:80: cameras[0].robot.model_pose.rpy", "unknown key 'rpy'"},
   };
   for (const Case& c : cases) {
     try {

@@ -13,9 +13,23 @@ std::string at(const scene::SourceMark& mark) {
   return m.empty() ? "" : m + ": ";
 }
 
+// `params` checked against `plugin`'s declaration, the defaults filled in;
+// `field` and `description` name them in messages ("sensors[0]", "sensor 'points'").
+loader::ParamSet validated(const loader::Plugin& plugin, const std::vector<scene::PluginParam>& params,
+                           const scene::SourceMark& mark, const std::string& field, const std::string& description) {
+  try {
+    loader::ParamOwner owner;
+    owner.field = field;
+    owner.description = description;
+    owner.mark = mark;
+    return loader::validate_params(plugin, params, owner);
+  } catch (const loader::PluginError& e) {  // already names the parameter's file:line:col
+    throw SetupError(e.what());
+  }
+}
+
 // The plugin `name` of `kind` with the entry's parameters validated.
-// `label` names the entry in messages ("sensors[0] (points)", "controller"),
-// `field` and `description` its parameters' ("sensors[0]", "sensor 'points'").
+// `label` names the entry in messages ("sensors[0] (points)", "controller").
 ResolvedPlugin resolve(const loader::PluginRegistry& registry, const std::string& name, servosim_kind kind,
                        const std::vector<scene::PluginParam>& params, const scene::SourceMark& mark,
                        const std::string& label, const std::string& field, const std::string& description) {
@@ -25,15 +39,7 @@ ResolvedPlugin resolve(const loader::PluginRegistry& registry, const std::string
   } catch (const loader::PluginError& e) {  // points at the plugin name
     throw SetupError(at(mark) + label + ": " + e.what());
   }
-  try {
-    loader::ParamOwner owner;
-    owner.field = field;
-    owner.description = description;
-    owner.mark = mark;
-    out.params = loader::validate_params(out.plugin, params, owner);
-  } catch (const loader::PluginError& e) {  // already names the parameter's file:line:col
-    throw SetupError(e.what());
-  }
+  out.params = validated(out.plugin, params, mark, field, description);
   return out;
 }
 
@@ -52,18 +58,7 @@ ResolvedPlugin revalidate(const ResolvedPlugin& base, const std::vector<scene::P
                           const std::vector<scene::PluginParam>& params, const scene::SourceMark& mark,
                           const std::string& field, const std::string& description) {
   if (same_params(base_params, params)) return base;
-  ResolvedPlugin out;
-  out.plugin = base.plugin;
-  try {
-    loader::ParamOwner owner;
-    owner.field = field;
-    owner.description = description;
-    owner.mark = mark;
-    out.params = loader::validate_params(out.plugin, params, owner);
-  } catch (const loader::PluginError& e) {  // names the parameter's file:line:col
-    throw SetupError(e.what());
-  }
-  return out;
+  return {base.plugin, validated(base.plugin, params, mark, field, description)};
 }
 
 }  // namespace

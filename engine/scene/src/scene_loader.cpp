@@ -274,6 +274,26 @@ void check_polygon(const YamlNode& list, const std::vector<Vector3>& vertices, c
 
 // ---- robots -------------------------------------------------------------------
 
+// One value per joint, as `key` (rad or m) or `key`_deg (deg or m): into
+// `out` in rad or m. Returns the entry read, null when neither is given.
+const YamlEntry* read_joint_values(const MapView& map, const std::string& key, const std::string& what,
+                                   std::vector<double>& out) {
+  const YamlEntry* rad = map.entry(key);
+  const YamlEntry* deg = map.entry(key + "_deg");
+  if (rad != nullptr && deg != nullptr)
+    fail(deg->key_mark, map.path_of(key + "_deg"), "expected one of '" + key + "' or '" + key + "_deg', got both");
+  const YamlEntry* given = rad != nullptr ? rad : deg;
+  if (given == nullptr) return nullptr;
+  const std::string path = map.path_of(given->key);
+  const auto& items = read_list(given->value, path, "a list of " + what + " (rad or m; _deg: deg or m)");
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const double bound = deg ? limits::kMaxAngleDeg : limits::kMaxAngleRad;
+    const double v = read_number_in(items[i], index_path(path, i), -bound, bound, deg ? "deg" : "rad");
+    out.push_back(deg ? v * M_PI / 180.0 : v);
+  }
+  return given;
+}
+
 Robot read_robot(const YamlNode& node, const std::string& path) {
   const MapView map(node, path,
                     {"name", "urdf", "base", "actuation", "q_initial", "q_initial_deg", "kinematic_model"});
@@ -296,20 +316,8 @@ Robot read_robot(const YamlNode& node, const std::string& path) {
       fail_expected(*actuation, map.path_of("actuation"),
                     "'dynamic' (Bullet's joint velocity motors under gravity) or 'kinematic' (q <- q + q_dot dt)");
   }
-  const YamlEntry* rad = map.entry("q_initial");
-  const YamlEntry* deg = map.entry("q_initial_deg");
-  if (rad != nullptr && deg != nullptr)
-    fail(deg->key_mark, map.path_of("q_initial_deg"), "expected one of 'q_initial' or 'q_initial_deg', got both");
-  if (const YamlEntry* q = rad != nullptr ? rad : deg) {
-    const std::string qpath = map.path_of(q->key);
-    const auto& items = read_list(q->value, qpath, "a list of joint positions (rad or m; _deg: deg or m)");
-    for (std::size_t i = 0; i < items.size(); ++i) {
-      const double bound = deg ? limits::kMaxAngleDeg : limits::kMaxAngleRad;
-      const double v = read_number_in(items[i], index_path(qpath, i), -bound, bound, deg ? "deg" : "rad");
-      robot.q_initial.push_back(deg ? v * M_PI / 180.0 : v);
-    }
+  if (const YamlEntry* q = read_joint_values(map, "q_initial", "joint positions", robot.q_initial))
     robot.q_mark = q->value.mark;
-  }
   // The controller's model of the kinematics (the joint count is checked
   // against the URDF when the world is built).
   if (const YamlNode* km = map.find("kinematic_model")) {
@@ -318,19 +326,7 @@ Robot read_robot(const YamlNode& node, const std::string& path) {
     robot.kinematic_mark = km->mark;
     if (const YamlNode* v = k.find("length_scale"))
       robot.length_scale = read_number_in(*v, k.path_of("length_scale"), 1e-3, 1e3, "");
-    const YamlEntry* orad = k.entry("joint_offsets");
-    const YamlEntry* odeg = k.entry("joint_offsets_deg");
-    if (orad != nullptr && odeg != nullptr)
-      fail(odeg->key_mark, k.path_of("joint_offsets_deg"), "expected one of 'joint_offsets' or 'joint_offsets_deg', got both");
-    if (const YamlEntry* o = orad != nullptr ? orad : odeg) {
-      const std::string opath = k.path_of(o->key);
-      const auto& items = read_list(o->value, opath, "a list of joint offsets, one per joint (rad or m; _deg: deg or m)");
-      for (std::size_t i = 0; i < items.size(); ++i) {
-        const double bound = odeg ? limits::kMaxAngleDeg : limits::kMaxAngleRad;
-        const double v = read_number_in(items[i], index_path(opath, i), -bound, bound, odeg ? "deg" : "rad");
-        robot.joint_offsets.push_back(odeg ? v * M_PI / 180.0 : v);
-      }
-    }
+    read_joint_values(k, "joint_offsets", "joint offsets, one per joint", robot.joint_offsets);
   }
   return robot;
 }
