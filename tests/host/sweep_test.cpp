@@ -25,6 +25,7 @@
 #include "servosim/host/simulation.hpp"
 #include "servosim/scene/scene_error.hpp"
 #include "servosim/scene/scene_loader.hpp"
+#include "servosim/world/world.hpp"
 #include "servosim/world/world_model.hpp"
 
 namespace servosim::host {
@@ -347,6 +348,10 @@ TEST(Sweep, PluginParametersAreCheckedAtTheSweepsLine) {
   e = refusal("params:\n  controller.combination: {values: [current, sideways]}\n");
   EXPECT_NE(e.find("sweep.yaml:3:46"), std::string::npos) << "the refused value's place: " << e;
   EXPECT_NE(e.find("sideways"), std::string::npos) << e;
+  e = refusal("params:\n  p.dept: current\n");  // a parameter the scene does not give: its key's place
+  EXPECT_NE(e.find("sweep.yaml:3:3: sensors[0].params.dept: unknown parameter of plugin 'camera_points'"),
+            std::string::npos)
+      << e;
   e = refusal("params:\n  combination: mean\n");
   EXPECT_NE(e.find("sweep.yaml:3:3: params.combination: expected <owner>.<parameter>"), std::string::npos) << e;
   e = refusal("params:\n  p.depth: {values: [current, current]}\n");
@@ -440,11 +445,13 @@ TEST(Sweep, AnArmsCameraStartsWhereTheSampleSays) {
            "max_iterations: 30\n")));
   ASSERT_EQ(runner.size(), 2u);
   const scene::Scene scene = runner.scene_of(runner.sample(0));
-  const Model base(*make_model(scene::load_scene(kScenes + "arm_ibvs_square.yaml")), scene);
-  const world::WorldModel::RobotSpec& arm = base.world().robots().front();
+  const Model sample(*make_model(scene::load_scene(kScenes + "arm_ibvs_square.yaml")), scene);
+  const world::WorldModel::RobotSpec& arm = sample.world().robots().front();
   const Pose wMc = arm.wMb * arm.model->link_pose(arm.q_initial, arm.model->link_index("tool0")) * scene.cameras[0].bMc;
   EXPECT_LT((wMc.matrix() - scene.cameras[0].wMc_initial.matrix()).norm(), 1e-9)
       << "the arm puts the camera at the sample's start";
+  const world::World world(sample.world());  // a run starts there
+  EXPECT_LT((world.wMf(world.frame_index("camera")).matrix() - scene.cameras[0].wMc_initial.matrix()).norm(), 1e-9);
   const Pose cdMc = scene.cameras[0].wMc_desired.inverse() * scene.cameras[0].wMc_initial;
   EXPECT_NEAR(theta_u_from_rotation(cdMc.linear()).norm() * 180.0 / M_PI, 15.0, 1e-9);
   const output::SweepRow reachable = runner.run(0);
@@ -516,6 +523,18 @@ TEST(Sweep, TheArmsKinematicModelVaries) {
   }
   EXPECT_EQ(offsets.size(), 6u) << "a draw per joint";
   fs::remove_all(dir);
+}
+
+// A law's name: the scene, then each varied parameter by its key, or by its
+// whole column where two owners share the key.
+TEST(SweepResults, ALawIsNamedByItsSceneAndParameters) {
+  output::SweepTable table;
+  output::SweepRow row;
+  row.scene = "square";
+  EXPECT_EQ(output::law_of(table, row), "square");
+  table.param_columns = {"p.depth", "q.depth", "controller.combination"};
+  row.params = {"current", "desired", "mean"};
+  EXPECT_EQ(output::law_of(table, row), "square [p.depth=current, q.depth=desired, combination=mean]");
 }
 
 TEST(SweepResults, WilsonIntervals) {

@@ -107,18 +107,19 @@ int controlled_robot(const scene::Scene& scene) {
   return -1;
 }
 
-// Sets `key` of a plugin's parameters to `value` (marked at the sweep file's value).
-void set_param(std::vector<scene::PluginParam>& params, const std::string& key, const std::string& value,
-               const scene::SourceMark& mark) {
+// Sets `vp.key` of a plugin's parameters to its value `v`, marked at the
+// sweep file's value (and key, for a parameter the scene does not give).
+void set_param(std::vector<scene::PluginParam>& params, const scene::VariedParam& vp, std::size_t v) {
   for (scene::PluginParam& p : params)
-    if (p.key == key) {
-      p.value = value;
-      p.mark = mark;
+    if (p.key == vp.key) {
+      p.value = vp.values[v];
+      p.mark = vp.marks[v];
       p.is_list = false;
       p.items.clear();
       return;
     }
-  params.emplace_back(key, value, mark);
+  params.emplace_back(vp.key, vp.values[v], vp.marks[v]);
+  params.back().key_mark = vp.mark;
 }
 
 }  // namespace
@@ -189,7 +190,7 @@ SweepRunner::SweepRunner(scene::Sweep sweep, const std::vector<std::string>& plu
                                                 : std::find_if(scene.sensors.begin(), scene.sensors.end(),
                                                                [&](const scene::Sensor& s) { return s.name == vp.owner; })
                                                       ->params;
-        set_param(params, vp.key, vp.values[v], vp.marks[v]);
+        set_param(params, vp, v);
         Model check(*models_[i], std::move(scene));
       }
 
@@ -277,7 +278,7 @@ scene::Scene SweepRunner::scene_of(const SweepSample& s) const {
     std::vector<scene::PluginParam>* params = &scene.controller.params;
     for (scene::Sensor& sensor : scene.sensors)
       if (vp.owner != "controller" && sensor.name == vp.owner) params = &sensor.params;
-    set_param(*params, vp.key, vp.values[s.params[p]], vp.marks[s.params[p]]);
+    set_param(*params, vp, s.params[p]);
   }
   scene::Camera& c = scene.cameras.front();
   const int robot = robot_[s.scene];
