@@ -15,22 +15,6 @@ if(SERVOSIM_SANITIZE)
       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_suppressions.txt")
 endif()
 
-# One precompiled header for what nearly every test file parses first
-# (GoogleTest, Eigen, the standard library), built once and reused by every
-# test target: CI's time is mostly the build. Left out of the sanitizer
-# configuration, whose flags differ; a test's own #includes stay (the
-# header is an addition, not a replacement), so a file compiles the same
-# without it.
-if(NOT SERVOSIM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SERVOSIM_NO_TEST_PCH)
-  # An executable, so that it is compiled with the tests' flags (-fPIE).
-  add_executable(servosim_test_pch support/pch_anchor.cpp)
-  target_link_libraries(servosim_test_pch PRIVATE servosim_test_support)
-  servosim_defaults(servosim_test_pch)
-  target_compile_options(servosim_test_pch PRIVATE $<$<CONFIG:Release>:-O1>)
-  target_precompile_headers(servosim_test_pch PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <algorithm>
-                            <cmath> <filesystem> <fstream> <string> <vector>)
-endif()
-
 # servosim_add_test(<name> <sources>... [LIBS <libs>...]): one GoogleTest
 # executable, each TEST registered with ctest.
 function(servosim_add_test name)
@@ -43,9 +27,6 @@ function(servosim_add_test name)
   # 30 % faster (camera_moments_test.cpp: 32 s at -O3, 23 s at -O1), which is
   # most of CI's time. GCC takes the last -O.
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
-  if(TARGET servosim_test_pch)
-    target_precompile_headers(${name} REUSE_FROM servosim_test_pch)
-  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   if(SERVOSIM_TEST_ENVIRONMENT)
     # gtest_discover_tests(PROPERTIES) splits a list-valued ENVIRONMENT into
