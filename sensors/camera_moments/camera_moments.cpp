@@ -82,7 +82,6 @@
 // dot not seen, or a plane that cannot be fitted: every row invalid (never
 // guessed); a row whose own feature is undefined (alpha of a round image,
 // qx, qy with c21 = 0): that row invalid. No L_true.
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cctype>
@@ -97,6 +96,7 @@
 #include "ideal_camera.hpp"
 #include "rendered_points.hpp"
 #include "sensor_params.hpp"
+#include "servosim/math/linalg.hpp"
 #include "servosim/vs/image_moments.hpp"
 
 namespace servosim::sensors {
@@ -408,10 +408,10 @@ class CameraMoments : public sdk::Sensor {
       centred.row(i) = (geometry_.points[static_cast<std::size_t>(i)] - centre_).transpose();
       extent = std::max(extent, centred.row(i).norm());
     }
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeFullV);
-    if (!(svd.singularValues()[1] > 1e-9 * svd.singularValues()[0]))
+    const SvdFactors svd = svd_factors(centred);  // compiled once, in engine/math
+    if (!(svd.sigma[1] > 1e-9 * svd.sigma[0]))
       throw std::invalid_argument(who + ": its vertices or points are all on one line; expected a planar figure");
-    normal_ = svd.matrixV().col(2);
+    normal_ = svd.V.col(2);
     for (Eigen::Index i = 0; i < n; ++i) {
       const double off = std::abs(centred.row(i).dot(normal_.transpose()));
       if (off > 1e-6 * extent)

@@ -1,7 +1,6 @@
 #include "vision.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,6 +11,8 @@
 #include <random>
 #include <tuple>
 #include <utility>
+
+#include "servosim/math/linalg.hpp"
 
 namespace servosim::vision {
 namespace {
@@ -281,7 +282,7 @@ double flatness(const std::vector<Eigen::Matrix<double, D, 1>>& points) {
   mean /= static_cast<double>(points.size());
   Eigen::Matrix<double, Eigen::Dynamic, D> A(points.size(), D);
   for (std::size_t k = 0; k < points.size(); ++k) A.row(static_cast<Eigen::Index>(k)) = (points[k] - mean).transpose();
-  const Eigen::Matrix<double, D, 1> s = Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, D>>(A).singularValues();
+  const Eigen::VectorXd s = singular_values(A);  // the SVD compiled once, in engine/math
   return s(0) > 0.0 ? s(D - 1) / s(0) : 0.0;
 }
 
@@ -324,10 +325,10 @@ std::optional<Matrix3> homography_dlt(const std::vector<Eigen::Vector2d>& from,
     A.block<1, 3>(r + 1, 0) = d.z() * s.transpose();
     A.block<1, 3>(r + 1, 6) = -d.x() * s.transpose();
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  const Eigen::VectorXd& sv = svd.singularValues();
+  const SvdFactors svd = svd_factors(A);
+  const Eigen::VectorXd& sv = svd.sigma;
   if (!(sv(7) > 1e-9 * sv(0))) return std::nullopt;
-  const Eigen::Matrix<double, 9, 1> h = svd.matrixV().col(8);
+  const Eigen::Matrix<double, 9, 1> h = svd.V.col(8);
   Matrix3 Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
   const Matrix3 H = Tt.inverse() * Hn * T;
@@ -352,12 +353,12 @@ struct Decomposition {
 // translation of a servo near its goal. A pure rotation here (s1^2 - s3^2 <=
 // 1e-12) gives one solution, t = 0, n = 0, R the rotation nearest H.
 std::vector<Decomposition> decompose_homography(const Matrix3& H) {
-  const Eigen::JacobiSVD<Matrix3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vector3 s = svd.singularValues();
-  const Matrix3 V = svd.matrixV();
+  const SvdFactors svd = svd_factors(H);  // square: U is whole
+  const Vector3 s = svd.sigma;
+  const Matrix3 V = svd.V;
   const double s1 = s(0) * s(0), s3 = s(2) * s(2);
   if (s1 - s3 <= 1e-12) {
-    Matrix3 R = svd.matrixU() * V.transpose();
+    Matrix3 R = svd.U * V.transpose();
     if (R.determinant() < 0.0) R = -R;
     return {{R, Vector3::Zero(), Vector3::Zero()}};
   }
@@ -685,7 +686,7 @@ std::optional<HomographyMotion> homography_motion(const std::vector<Eigen::Vecto
   Matrix3 H = *found;
   // The scale of R + t n^T: its middle singular value is 1; the sign that
   // puts the points in front (x . H x* > 0).
-  const Vector3 s = Eigen::JacobiSVD<Matrix3>(H).singularValues();
+  const Vector3 s = singular_values(H);
   if (!(s(2) > 1e-9 * s(0))) return std::nullopt;
   H /= s(1);
   double side = 0.0;
