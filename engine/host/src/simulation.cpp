@@ -90,7 +90,8 @@ void Simulation::Impl::create_controller() {
 double Simulation::Impl::stability(const RowMajorD& D) const {
   if (!sensors.has_L_true()) return kNaN;
   if (!plant.has_model_error()) return stability_min_eig(D, sensors.L_true());
-  return stability_min_eig(RowMajorD(plant.jacobian() * pseudo_inverse(plant.model_jacobian()) * D), sensors.L_true());
+  // J_rows: the model's J-hat of this iteration, as call_controller passed it (an arm is always in joint space).
+  return stability_min_eig(RowMajorD(plant.jacobian() * pseudo_inverse(J_rows) * D), sensors.L_true());
 }
 
 void Simulation::Impl::make_log() {

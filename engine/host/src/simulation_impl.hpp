@@ -71,7 +71,7 @@ struct Simulation::Impl {
   // log.csv's stability_min_eig for the controller's D (NaN without L_true):
   // the symmetric part of D L_true, or, with a model error of the arm (the
   // command q_dot = J-hat+ v moves the control frame by J J-hat+ v), of
-  // (J J-hat+ D) L_true.
+  // (J J-hat+ D) L_true, J-hat the J_rows of the last call_controller.
   double stability(const RowMajorD& D) const;
   void log_row();
 };
